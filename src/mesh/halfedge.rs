@@ -5,7 +5,7 @@
 //! explicit `next`/`prev` pointers, so boundary loops and one-ring circulation need no
 //! special cases.
 
-use super::topology::{DisjointSets, EdgeGroups};
+use super::topology::EdgeGroups;
 use super::Mesh;
 use crate::error::{Error, Result};
 
@@ -141,36 +141,57 @@ impl HalfEdgeMesh {
         }
         drop(edges);
 
-        // Fans: corners (identified with their outgoing half-edge) joined across twins.
+        // Fans: corners (identified with their outgoing half-edge) joined across twins. The
+        // corners of a fan form a chain or a cycle: from corner `h`, `twin(prev(h))` is the
+        // next corner around the vertex one way and `next(twin(h))` the other. Fans are
+        // labelled in order of their first corner; a vertex's first fan keeps it, later
+        // fans get new vertices.
         let next_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 1) % 3;
-        let mut fans = DisjointSets::new(n_interior);
-        for h in 0..n_interior {
-            let t = twin[h] as usize;
-            if t != INVALID as usize && h < t {
-                fans.union(h as u32, next_in_face(t) as u32);
-                fans.union(next_in_face(h) as u32, t as u32);
-            }
-        }
+        let prev_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 2) % 3;
         let mut original_vertex: Vec<u32> = (0..n_vertices as u32).collect();
         let mut fan_vertex = vec![INVALID; n_interior];
         let mut vertex_claimed = vec![false; n_vertices];
         let mut split_vertex = vec![false; n_vertices];
-        for h in 0..n_interior {
-            let root = fans.find(h as u32) as usize;
-            if fan_vertex[root] == INVALID {
-                let v = origin[h] as usize;
-                if !vertex_claimed[v] {
-                    vertex_claimed[v] = true;
-                    fan_vertex[root] = v as u32;
-                } else {
-                    split_vertex[v] = true;
-                    fan_vertex[root] = original_vertex.len() as u32;
-                    original_vertex.push(v as u32);
+        for first in 0..n_interior {
+            if fan_vertex[first] != INVALID {
+                continue;
+            }
+            let v = origin[first] as usize;
+            let label = if !vertex_claimed[v] {
+                vertex_claimed[v] = true;
+                v as u32
+            } else {
+                split_vertex[v] = true;
+                original_vertex.push(v as u32);
+                original_vertex.len() as u32 - 1
+            };
+            fan_vertex[first] = label;
+            // one way round until the fan closes or ends at the boundary, then the other
+            let mut h = first;
+            let mut closed = false;
+            loop {
+                let t = twin[prev_in_face(h)];
+                if t == INVALID {
+                    break;
+                }
+                h = t as usize;
+                if h == first {
+                    closed = true;
+                    break;
+                }
+                fan_vertex[h] = label;
+            }
+            if !closed {
+                let mut h = first;
+                while twin[h] != INVALID {
+                    h = next_in_face(twin[h] as usize);
+                    fan_vertex[h] = label;
                 }
             }
-            origin[h] = fan_vertex[root];
         }
-        drop(fans);
+        for (o, &label) in origin.iter_mut().zip(&fan_vertex) {
+            *o = label;
+        }
         drop(fan_vertex);
         report.nonmanifold_vertices = split_vertex.iter().filter(|&&s| s).count();
         report.added_vertices = original_vertex.len() - n_vertices;
