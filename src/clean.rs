@@ -269,34 +269,43 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
 
     let mut topo = Topology::new(positions.len(), &tris)?;
 
-    // 3. Components (without illegal edges, both kinds are the same sets).
+    // 3. Components: faces joined across two-face edges (`manifold_components`) and across
+    // any shared edge (`components`). Without illegal edges both are the sets that the
+    // orientation search finds, which counts them when it runs.
     let illegal: Vec<usize> = (0..topo.edges.count())
         .filter(|&e| topo.live[e] > 2)
         .collect();
-    let (patch, patches) = topo.face_sets(|live| live == 2);
-    report.components = if illegal.is_empty() {
-        patches
-    } else {
-        topo.face_sets(|live| live >= 2).1
-    };
-    report.manifold_components = patches;
-
-    // 4. Illegal edges.
     report.illegal_edges = illegal.len();
-    if options.resolve_illegal_edges && !illegal.is_empty() {
-        let mut patch_size = vec![0u32; patches];
-        for &p in patch.iter().filter(|&&p| p != INVALID) {
-            patch_size[p as usize] += 1;
+    let orientation_wanted = options.fix_orientation || options.remove_non_orientable;
+    if !illegal.is_empty() || !orientation_wanted {
+        let (patch, patches) = topo.face_sets(|live| live == 2);
+        report.components = if illegal.is_empty() {
+            patches
+        } else {
+            topo.face_sets(|live| live >= 2).1
+        };
+        report.manifold_components = patches;
+
+        // 4. Illegal edges.
+        if options.resolve_illegal_edges && !illegal.is_empty() {
+            let mut patch_size = vec![0u32; patches];
+            for &p in patch.iter().filter(|&&p| p != INVALID) {
+                patch_size[p as usize] += 1;
+            }
+            let size_of = |f: usize| patch_size[patch[f] as usize];
+            report.faces_removed_for_illegal_edges =
+                resolve_illegal_edges(&mut topo, &illegal, size_of);
         }
-        let size_of = |f: usize| patch_size[patch[f] as usize];
-        report.faces_removed_for_illegal_edges =
-            resolve_illegal_edges(&mut topo, &illegal, size_of);
     }
 
     // 5. Orientation.
     let mut flipped = vec![false; tris.len()];
     if options.fix_orientation || options.remove_non_orientable {
         let mut orientation = topo.orient();
+        if illegal.is_empty() {
+            report.components = orientation.seeds.len();
+            report.manifold_components = orientation.seeds.len();
+        }
         report.non_orientable_edges = orientation.conflicts.len();
         // One round suffices (what remains has a consistent orientation, which the next
         // search finds); the loop only guards that claim.

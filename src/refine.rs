@@ -82,6 +82,13 @@ fn tri_normal(p: [DVec3; 3]) -> DVec3 {
     (p[1] - p[0]).cross(p[2] - p[0])
 }
 
+/// Whether the angle between the (non-zero) normals `before` and `after` has a cosine
+/// above [`MIN_NORMAL_COS`], compared without square roots.
+fn turns_little(before: DVec3, after: DVec3) -> bool {
+    let d = before.dot(after);
+    d > 0.0 && d * d > MIN_NORMAL_COS * MIN_NORMAL_COS * before.length_squared() * after.length_squared()
+}
+
 fn angle_at(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let (u, v) = (b - a, c - a);
     u.cross(v).length().atan2(u.dot(v))
@@ -290,7 +297,7 @@ impl Work {
         for &(f, t) in &moved {
             let before = tri_normal(self.points(self.tris[f as usize]));
             let after = tri_normal(t.map(|v| if v == b { target } else { self.pos[v as usize] }));
-            if !(after.normalize_or_zero().dot(before.normalize_or_zero()) > MIN_NORMAL_COS) {
+            if !turns_little(before, after) {
                 return false;
             }
         }
@@ -346,6 +353,7 @@ impl Work {
     /// of its normal; a move that would turn a face by more than 60° is halved, then
     /// dropped.
     fn relax(&mut self) {
+        let mut normals: Vec<DVec3> = Vec::new();
         for v in self.n_loop as u32..self.pos.len() as u32 {
             if !self.vertex_alive[v as usize] || self.vertex_faces[v as usize].is_empty() {
                 continue;
@@ -357,19 +365,22 @@ impl Work {
             let mut area = 0.0;
             let mut on_loop_edge = false;
             let faces = &self.vertex_faces[v as usize];
+            normals.clear();
             for &f in faces {
                 let t = self.tris[f as usize];
                 let q = self.points(t);
                 let n = tri_normal(q);
-                let a = 0.5 * n.length();
+                normals.push(n);
+                let length = n.length();
+                let a = 0.5 * length;
                 centroid += a * (q[0] + q[1] + q[2]) / 3.0;
                 normal += n;
                 area += a;
                 // the apex of the equilateral triangle on the opposite edge
                 let k = t.iter().position(|&u| u == v).unwrap_or(0);
                 let (u, w) = (q[(k + 1) % 3], q[(k + 2) % 3]);
-                let side = n.normalize_or_zero().cross(w - u);
-                apex += 0.5 * (u + w) + 0.5 * 3f64.sqrt() * side;
+                let unit = if length > 0.0 { n / length } else { DVec3::ZERO };
+                apex += 0.5 * (u + w) + 0.5 * 3f64.sqrt() * unit.cross(w - u);
                 on_loop_edge |= self.is_loop(t[(k + 1) % 3]) && self.is_loop(t[(k + 2) % 3]);
             }
             if !(area > 0.0) {
@@ -385,7 +396,7 @@ impl Work {
             let step = step - normal * step.dot(normal);
             for scale in [1.0, 0.5] {
                 let target = p + scale * step;
-                if self.move_keeps_faces(v, target) {
+                if self.move_keeps_faces(v, target, &normals) {
                     self.pos[v as usize] = target;
                     break;
                 }
@@ -393,16 +404,15 @@ impl Work {
         }
     }
 
-    fn move_keeps_faces(&self, v: u32, target: DVec3) -> bool {
-        if !target.is_finite() {
-            return false;
-        }
-        self.vertex_faces[v as usize].iter().all(|&f| {
-            let t = self.tris[f as usize];
-            let before = tri_normal(self.points(t));
-            let after = tri_normal(t.map(|u| if u == v { target } else { self.pos[u as usize] }));
-            after.normalize_or_zero().dot(before.normalize_or_zero()) > MIN_NORMAL_COS
-        })
+    /// Whether moving `v` to `target` turns none of its faces (whose normals are
+    /// `before`, in the order of its face list) too far.
+    fn move_keeps_faces(&self, v: u32, target: DVec3, before: &[DVec3]) -> bool {
+        target.is_finite()
+            && self.vertex_faces[v as usize].iter().zip(before).all(|(&f, &before)| {
+                let t = self.tris[f as usize];
+                let after = tri_normal(t.map(|u| if u == v { target } else { self.pos[u as usize] }));
+                turns_little(before, after)
+            })
     }
 
     /// The target length of edge `a b`: the mean of its ends' sizes.

@@ -623,6 +623,39 @@ proptest! {
     }
 
     #[test]
+    fn duplicate_faces_match_brute_force(m in soup(), keep_degenerate in any::<bool>()) {
+        let options = CleanOptions {
+            weld_tolerance: None,
+            remove_degenerate_faces: !keep_degenerate,
+            remove_duplicate_faces: true,
+            resolve_illegal_edges: false,
+            fix_orientation: false,
+            remove_non_orientable: false,
+            min_component_area_ratio: None,
+            split_nonmanifold_vertices: false,
+            remove_unreferenced_vertices: false,
+        };
+        let key = |t: &[u32; 3]| {
+            let mut k = *t;
+            k.sort_unstable();
+            k
+        };
+        // the first face of each vertex set stays, in order
+        let mut seen = std::collections::HashSet::new();
+        let expected: Vec<[u32; 3]> = m
+            .triangles
+            .iter()
+            .filter(|t| keep_degenerate || (t[0] != t[1] && t[1] != t[2] && t[2] != t[0]))
+            .filter(|t| seen.insert(key(t)))
+            .copied()
+            .collect();
+        match clean(&m, &options) {
+            Ok((out, _)) => prop_assert_eq!(out.triangles, expected),
+            Err(e) => prop_assert!(matches!(e, Error::NoFaces { .. }) && expected.is_empty(), "{:?}", e),
+        }
+    }
+
+    #[test]
     fn any_options_give_a_valid_mesh(m in soup(), flags in prop::array::uniform8(any::<bool>()), weld in 0usize..3) {
         let options = CleanOptions {
             weld_tolerance: [None, Some(0.0), Some(0.5)][weld],
