@@ -201,6 +201,130 @@ pub struct CleanReport {
     pub unreferenced_vertices_removed: usize,
 }
 
+impl CleanReport {
+    /// Every count with its field name, in declaration order (for reports and bindings).
+    pub fn counts(&self) -> [(&'static str, usize); 19] {
+        let CleanReport {
+            input_vertices,
+            input_faces,
+            output_vertices,
+            output_faces,
+            vertices_welded,
+            degenerate_faces_removed,
+            duplicate_faces_removed,
+            illegal_edges,
+            faces_removed_for_illegal_edges,
+            faces_flipped,
+            non_orientable_edges,
+            faces_removed_non_orientable,
+            components,
+            manifold_components,
+            components_removed,
+            faces_removed_small_components,
+            nonmanifold_vertices_split,
+            vertices_added_by_split,
+            unreferenced_vertices_removed,
+        } = *self;
+        [
+            ("input_vertices", input_vertices),
+            ("input_faces", input_faces),
+            ("output_vertices", output_vertices),
+            ("output_faces", output_faces),
+            ("vertices_welded", vertices_welded),
+            ("degenerate_faces_removed", degenerate_faces_removed),
+            ("duplicate_faces_removed", duplicate_faces_removed),
+            ("illegal_edges", illegal_edges),
+            ("faces_removed_for_illegal_edges", faces_removed_for_illegal_edges),
+            ("faces_flipped", faces_flipped),
+            ("non_orientable_edges", non_orientable_edges),
+            ("faces_removed_non_orientable", faces_removed_non_orientable),
+            ("components", components),
+            ("manifold_components", manifold_components),
+            ("components_removed", components_removed),
+            ("faces_removed_small_components", faces_removed_small_components),
+            ("nonmanifold_vertices_split", nonmanifold_vertices_split),
+            ("vertices_added_by_split", vertices_added_by_split),
+            ("unreferenced_vertices_removed", unreferenced_vertices_removed),
+        ]
+    }
+}
+
+/// The report of `clean(mesh, &CleanOptions::non_destructive())` when that cleaning
+/// would give `mesh` back unchanged, told from its half-edge view `he` (built with any
+/// policy) and `he.face_components()`; `None` when it would change something.
+///
+/// The cleaning changes nothing exactly when no two vertices share a position, no face
+/// repeats a vertex or the vertices of another face, and no closed component faces
+/// inward. Without degenerate faces, edges of more than two faces and edge pairs run the
+/// same way (which the view counts), the faces are consistently oriented, the two-face
+/// edges are the view's twins, and a face with the vertices of another one is paired with
+/// it on all three edges: a component of two faces. The volume of a closed component is
+/// summed as the cleaning sums it, so the sign test is the same.
+pub(crate) fn unchanged_by_non_destructive(
+    mesh: &Mesh,
+    he: &crate::mesh::HalfEdgeMesh,
+    face_component: &[u32],
+    n_components: usize,
+) -> Option<CleanReport> {
+    let found = he.report();
+    if found.degenerate_faces > 0 || found.nonmanifold_edges > 0 || found.inconsistent_edges > 0 {
+        return None;
+    }
+    let tris = &mesh.triangles;
+    let mut faces = vec![0u32; n_components];
+    let mut seed = vec![u32::MAX; n_components];
+    for (f, &c) in face_component.iter().enumerate() {
+        faces[c as usize] += 1;
+        seed[c as usize] = seed[c as usize].min(f as u32);
+    }
+    let same_vertices = |f: u32, g: u32| {
+        let (mut a, mut b) = (tris[f as usize], tris[g as usize]);
+        a.sort_unstable();
+        b.sort_unstable();
+        a == b
+    };
+    if (0..n_components).any(|c| faces[c] == 2 && {
+        let f = seed[c];
+        he.face(he.twin(3 * f)).is_some_and(|g| same_vertices(f, g))
+    }) {
+        return None;
+    }
+    let mut closed = vec![true; n_components];
+    for h in 3 * he.n_faces() as u32..he.n_half_edges() as u32 {
+        if let Some(f) = he.face(he.twin(h)) {
+            closed[face_component[f as usize] as usize] = false;
+        }
+    }
+    let origin: Vec<DVec3> = seed
+        .iter()
+        .map(|&s| DVec3::from_array(mesh.positions[tris[s as usize][0] as usize]))
+        .collect();
+    let mut volume = vec![0.0f64; n_components];
+    for (t, &c) in tris.iter().zip(face_component) {
+        let c = c as usize;
+        if closed[c] {
+            let [a, b, d] = t.map(|v| DVec3::from_array(mesh.positions[v as usize]) - origin[c]);
+            volume[c] += a.dot(b.cross(d));
+        }
+    }
+    if volume.iter().any(|&v| v < 0.0) {
+        return None;
+    }
+    let welded = weld_identical(&mesh.positions);
+    if welded.iter().enumerate().any(|(v, &r)| r as usize != v) {
+        return None;
+    }
+    Some(CleanReport {
+        input_vertices: mesh.positions.len(),
+        input_faces: tris.len(),
+        output_vertices: mesh.positions.len(),
+        output_faces: tris.len(),
+        components: n_components,
+        manifold_components: n_components,
+        ..CleanReport::default()
+    })
+}
+
 /// Cleans `mesh` by the steps `options` selects; see the [module documentation](self).
 ///
 /// Fails with [`Error::InvalidOption`] for options outside their range, with the errors of

@@ -102,49 +102,8 @@ fn nonmanifold_dict<'py>(py: Python<'py>, r: &NonManifoldReport) -> PyResult<Bou
 
 fn clean_report_dict<'py>(py: Python<'py>, r: &CleanReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let CleanReport {
-        input_vertices,
-        input_faces,
-        output_vertices,
-        output_faces,
-        vertices_welded,
-        degenerate_faces_removed,
-        duplicate_faces_removed,
-        illegal_edges,
-        faces_removed_for_illegal_edges,
-        faces_flipped,
-        non_orientable_edges,
-        faces_removed_non_orientable,
-        components,
-        manifold_components,
-        components_removed,
-        faces_removed_small_components,
-        nonmanifold_vertices_split,
-        vertices_added_by_split,
-        unreferenced_vertices_removed,
-    } = r;
-    for (k, v) in [
-        ("input_vertices", input_vertices),
-        ("input_faces", input_faces),
-        ("output_vertices", output_vertices),
-        ("output_faces", output_faces),
-        ("vertices_welded", vertices_welded),
-        ("degenerate_faces_removed", degenerate_faces_removed),
-        ("duplicate_faces_removed", duplicate_faces_removed),
-        ("illegal_edges", illegal_edges),
-        ("faces_removed_for_illegal_edges", faces_removed_for_illegal_edges),
-        ("faces_flipped", faces_flipped),
-        ("non_orientable_edges", non_orientable_edges),
-        ("faces_removed_non_orientable", faces_removed_non_orientable),
-        ("components", components),
-        ("manifold_components", manifold_components),
-        ("components_removed", components_removed),
-        ("faces_removed_small_components", faces_removed_small_components),
-        ("nonmanifold_vertices_split", nonmanifold_vertices_split),
-        ("vertices_added_by_split", vertices_added_by_split),
-        ("unreferenced_vertices_removed", unreferenced_vertices_removed),
-    ] {
-        d.set_item(k, *v)?;
+    for (k, v) in r.counts() {
+        d.set_item(k, v)?;
     }
     Ok(d)
 }
@@ -226,10 +185,11 @@ fn clean<'py>(
 }
 
 /// Fills holes; returns `(vertices, faces, report_json)`. The first vertices and faces of
-/// the result are the input's, unchanged and in order.
+/// the result are the input's (cleaned with `clean_first`), unchanged and in order.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, method="auto", max_hole_edges=None, max_hole_diameter=None,
-    keep_borders=false, holes=None, threads=None, fair="triharmonic", refine=true, density=1.0))]
+    keep_borders=false, holes=None, threads=None, fair="triharmonic", refine=true, density=1.0,
+    clean_first=false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn fill_holes<'py>(
     py: Python<'py>,
@@ -244,6 +204,7 @@ fn fill_holes<'py>(
     fair: &str,
     refine: bool,
     density: f64,
+    clean_first: bool,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, String)> {
     let Some(method) = FillMethod::from_name(method) else {
         let names: Vec<&str> = FillMethod::ALL.iter().map(|m| m.name()).collect();
@@ -264,6 +225,7 @@ fn fill_holes<'py>(
         fairing,
         refine,
         density,
+        clean_first,
     };
     let (filled, report) = run(py, move || crate::fill_holes(&mesh, &options))?;
     let (v, f) = mesh_to_arrays(py, &filled)?;

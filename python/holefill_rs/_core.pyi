@@ -44,9 +44,11 @@ def fill_holes(
     fair: str = "triharmonic",
     refine: bool = True,
     density: float = 1.0,
+    clean_first: bool = False,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str]:
-    """Filled ``(vertices, faces, report_json)``: the input's vertices and faces first,
-    unchanged and in order, then the patches'. ``method``: auto, cdt, split, afm, eafm or
+    """Filled ``(vertices, faces, report_json)``: the input's vertices and faces first
+    (cleaned non-destructively first with ``clean_first``; the report's ``clean`` says
+    how), unchanged and in order, then the patches'. ``method``: auto, cdt, split, afm, eafm or
     minweight. Each patch is refined to the ring's edge length times ``density`` (when
     ``refine``) and faired with ``fair``: triharmonic, biharmonic, harmonic, implicit or none. Each hole
     of the report has ``refined``, ``fairing`` and ``shape_note`` (why a finished patch was

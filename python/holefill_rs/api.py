@@ -308,19 +308,17 @@ def fill_holes(
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
     if fair not in FAIRINGS:
         raise MeshError(f"unknown fairing '{fair}' (choose from {', '.join(FAIRINGS)})")
-    clean_report = None
-    work = mesh
-    if clean_first:
-        work, clean_report = clean(as_arrays(mesh), non_destructive=True)
-    vertices, faces = as_arrays(work)
+    vertices, faces = as_arrays(mesh)
     v, f, raw = _core.fill_holes(
         vertices, faces, method=method, max_hole_edges=max_hole_edges, max_hole_diameter=max_hole_diameter,
         keep_borders=keep_borders, holes=None if holes is None else [int(i) for i in holes], threads=threads,
-        fair=fair, refine=bool(refine), density=float(density),
+        fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first),
     )
     data = json.loads(raw)
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
-    return like(mesh, v, f), FillReport(**data, clean=clean_report)
+    if data["clean"] is not None:
+        data["clean"] = CleanReport(**data["clean"])
+    return like(mesh, v, f), FillReport(**data)
 
 
 def _scipy_sparse():

@@ -11,6 +11,7 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::clean::{unchanged_by_non_destructive, CleanOptions, CleanReport};
 use crate::error::{Error, Result};
 use crate::fair::Fairing;
 use crate::holes::{detect_holes_by_component, Hole};
@@ -162,6 +163,11 @@ pub struct FillOptions {
     pub refine: bool,
     /// Target edge length of refinement relative to the ring's mean edge length.
     pub density: f64,
+    /// Clean the mesh first with [`CleanOptions::non_destructive`] (weld identical
+    /// positions, drop degenerate and duplicate faces, orient), so that the seams of a file
+    /// are not taken for holes; the result then starts with the cleaned mesh. The Python
+    /// and command-line interfaces do this by default.
+    pub clean_first: bool,
 }
 
 impl Default for FillOptions {
@@ -176,6 +182,7 @@ impl Default for FillOptions {
             fairing: Fairing::Triharmonic,
             refine: true,
             density: 1.0,
+            clean_first: false,
         }
     }
 }
@@ -247,6 +254,9 @@ pub struct FillReport {
     pub output_faces: usize,
     /// Wall time of the whole call.
     pub seconds: f64,
+    /// What the cleaning did, with [`FillOptions::clean_first`]; the input counts above
+    /// are then those of the cleaned mesh.
+    pub clean: Option<CleanReport>,
 }
 
 impl FillReport {
@@ -324,7 +334,15 @@ impl FillReport {
                 h.shape_note.as_deref().map_or("null".to_string(), json_string),
             ));
         }
-        s.push_str("]}");
+        s.push_str("],\"clean\":");
+        match &self.clean {
+            Some(c) => {
+                let fields: Vec<String> = c.counts().iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
+                s.push_str(&format!("{{{}}}", fields.join(",")));
+            }
+            None => s.push_str("null"),
+        }
+        s.push('}');
         s
     }
 }
@@ -1537,20 +1555,67 @@ fn refill_conflicts(
     }
 }
 
+/// The half-edge view of a mesh, its face components and holes, and the face index.
+struct View<'a> {
+    he: HalfEdgeMesh,
+    he_component: Vec<u32>,
+    components: usize,
+    holes: Vec<Hole>,
+    index: TriangleIndex<'a>,
+}
+
+impl<'a> View<'a> {
+    /// The face index needs only the mesh: it is built beside the half-edge view.
+    fn build(mesh: &'a Mesh) -> Result<View<'a>> {
+        let (view, index) = rayon::join(
+            || {
+                HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split).map(|he| {
+                    let (he_component, components) = he.face_components();
+                    let holes = detect_holes_by_component(&he, &he_component);
+                    (he, he_component, components, holes)
+                })
+            },
+            || TriangleIndex::new(&mesh.positions, &mesh.triangles),
+        );
+        let (he, he_component, components, holes) = view?;
+        Ok(View {
+            he,
+            he_component,
+            components,
+            holes,
+            index,
+        })
+    }
+}
+
 fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     let started = Instant::now();
-    // the face index needs only the mesh: it is built beside the half-edge view
-    let (view, index) = rayon::join(
-        || {
-            HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split).map(|he| {
-                let (he_component, _) = he.face_components();
-                let holes = detect_holes_by_component(&he, &he_component);
-                (he, he_component, holes)
-            })
-        },
-        || TriangleIndex::new(&mesh.positions, &mesh.triangles),
-    );
-    let (he, he_component, holes) = view?;
+    let cleaned: Mesh;
+    let mut mesh = mesh;
+    let mut view = View::build(mesh)?;
+    let mut clean_report = None;
+    if options.clean_first {
+        // the view of the input serves when cleaning would not change it (the usual case)
+        let unchanged =
+            unchanged_by_non_destructive(mesh, &view.he, &view.he_component, view.components);
+        clean_report = Some(match unchanged {
+            Some(report) => report,
+            None => {
+                let (c, report) = crate::clean::clean(mesh, &CleanOptions::non_destructive())?;
+                cleaned = c;
+                mesh = &cleaned;
+                view = View::build(mesh)?;
+                report
+            }
+        });
+    }
+    let View {
+        he,
+        he_component,
+        holes,
+        index,
+        ..
+    } = view;
     let mut face_component = vec![u32::MAX; mesh.triangles.len()];
     for (f, &c) in he_component.iter().enumerate() {
         face_component[he.input_face(f as u32) as usize] = c;
@@ -1585,6 +1650,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
         output_vertices: out.positions.len(),
         output_faces: out.triangles.len(),
         seconds: started.elapsed().as_secs_f64(),
+        clean: clean_report,
     };
     Ok((out, report))
 }
