@@ -249,9 +249,19 @@ impl CleanReport {
     }
 }
 
+/// Whether two vertices of `positions` have the same position (what welding with
+/// tolerance 0 merges).
+pub(crate) fn shares_positions(positions: &[[f64; 3]]) -> bool {
+    weld_identical(positions)
+        .iter()
+        .enumerate()
+        .any(|(v, &r)| r as usize != v)
+}
+
 /// The report of `clean(mesh, &CleanOptions::non_destructive())` when that cleaning
 /// would give `mesh` back unchanged, told from its half-edge view `he` (built with any
-/// policy) and `he.face_components()`; `None` when it would change something.
+/// policy), `he.face_components()` and [`shares_positions`] of its positions (`shared`);
+/// `None` when it would change something.
 ///
 /// The cleaning changes nothing exactly when no two vertices share a position, no face
 /// repeats a vertex or the vertices of another face, and no closed component faces
@@ -265,9 +275,10 @@ pub(crate) fn unchanged_by_non_destructive(
     he: &crate::mesh::HalfEdgeMesh,
     face_component: &[u32],
     n_components: usize,
+    shared: bool,
 ) -> Option<CleanReport> {
     let found = he.report();
-    if found.degenerate_faces > 0 || found.nonmanifold_edges > 0 || found.inconsistent_edges > 0 {
+    if shared || found.degenerate_faces > 0 || found.nonmanifold_edges > 0 || found.inconsistent_edges > 0 {
         return None;
     }
     let tris = &mesh.triangles;
@@ -308,10 +319,6 @@ pub(crate) fn unchanged_by_non_destructive(
         }
     }
     if volume.iter().any(|&v| v < 0.0) {
-        return None;
-    }
-    let welded = weld_identical(&mesh.positions);
-    if welded.iter().enumerate().any(|(v, &r)| r as usize != v) {
         return None;
     }
     Some(CleanReport {

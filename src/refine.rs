@@ -20,11 +20,14 @@ use crate::holes::Hole;
 use crate::mesh::topology::{WordMap, WordSet};
 use crate::mesh::HalfEdgeMesh;
 
-/// Split / collapse / flip / relax rounds.
-const ROUNDS: usize = 8;
+/// Split / collapse / flip / relax rounds. Five and three final sweeps measured as good as
+/// eight and four (median Chamfer of the benchmark's cut holes within 1 %, p5 minimum
+/// angle within 1° on spot, cow, homer and fandisk) for 40 % less work; four and two lost
+/// 6° of p5 angle on the smallest holes.
+const ROUNDS: usize = 5;
 
 /// Relaxation sweeps after the last round.
-const FINAL_RELAXATIONS: usize = 4;
+const FINAL_RELAXATIONS: usize = 3;
 
 /// A refined patch may have at most this many triangles.
 const MAX_TRIANGLES: usize = 4_000_000;

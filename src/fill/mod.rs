@@ -11,7 +11,7 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::clean::{unchanged_by_non_destructive, CleanOptions, CleanReport};
+use crate::clean::{shares_positions, unchanged_by_non_destructive, CleanOptions, CleanReport};
 use crate::error::{Error, Result};
 use crate::fair::Fairing;
 use crate::holes::{detect_holes_by_component, Hole};
@@ -1555,19 +1555,22 @@ fn refill_conflicts(
     }
 }
 
-/// The half-edge view of a mesh, its face components and holes, and the face index.
+/// The half-edge view of a mesh, its face components and holes, the face index, and
+/// whether two vertices share a position (when asked).
 struct View<'a> {
     he: HalfEdgeMesh,
     he_component: Vec<u32>,
     components: usize,
     holes: Vec<Hole>,
     index: TriangleIndex<'a>,
+    shares_positions: Option<bool>,
 }
 
 impl<'a> View<'a> {
-    /// The face index needs only the mesh: it is built beside the half-edge view.
-    fn build(mesh: &'a Mesh) -> Result<View<'a>> {
-        let (view, index) = rayon::join(
+    /// The face index and the position check need only the mesh: they run beside the
+    /// half-edge view.
+    fn build(mesh: &'a Mesh, check_positions: bool) -> Result<View<'a>> {
+        let (view, (index, shares_positions)) = rayon::join(
             || {
                 HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split).map(|he| {
                     let (he_component, components) = he.face_components();
@@ -1575,7 +1578,10 @@ impl<'a> View<'a> {
                     (he, he_component, components, holes)
                 })
             },
-            || TriangleIndex::new(&mesh.positions, &mesh.triangles),
+            || {
+                let index = TriangleIndex::new(&mesh.positions, &mesh.triangles);
+                (index, check_positions.then(|| shares_positions(&mesh.positions)))
+            },
         );
         let (he, he_component, components, holes) = view?;
         Ok(View {
@@ -1584,6 +1590,7 @@ impl<'a> View<'a> {
             components,
             holes,
             index,
+            shares_positions,
         })
     }
 }
@@ -1592,19 +1599,24 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     let started = Instant::now();
     let cleaned: Mesh;
     let mut mesh = mesh;
-    let mut view = View::build(mesh)?;
+    let mut view = View::build(mesh, options.clean_first)?;
     let mut clean_report = None;
-    if options.clean_first {
+    if let Some(shared) = view.shares_positions {
         // the view of the input serves when cleaning would not change it (the usual case)
-        let unchanged =
-            unchanged_by_non_destructive(mesh, &view.he, &view.he_component, view.components);
+        let unchanged = unchanged_by_non_destructive(
+            mesh,
+            &view.he,
+            &view.he_component,
+            view.components,
+            shared,
+        );
         clean_report = Some(match unchanged {
             Some(report) => report,
             None => {
                 let (c, report) = crate::clean::clean(mesh, &CleanOptions::non_destructive())?;
                 cleaned = c;
                 mesh = &cleaned;
-                view = View::build(mesh)?;
+                view = View::build(mesh, false)?;
                 report
             }
         });
