@@ -1451,25 +1451,36 @@ fn resolve_cross_conflicts(
                 .get_or_insert(format!("adds an edge that hole {first}'s patch adds too"));
         }
     }
-    let boxes: Vec<Aabb> = points.iter().map(|p| Aabb::of_points(p)).collect();
+    // only the triangles of patches whose bounding boxes overlap another's can conflict
+    let mut patch_box: Vec<Option<Aabb>> = vec![None; patches.len()];
+    for (t, p) in points.iter().enumerate() {
+        let b = Aabb::of_points(p);
+        let pb = &mut patch_box[owner[t] as usize];
+        *pb = Some(pb.map_or(b, |x| x.union(&b)));
+    }
+    let near: Vec<bool> = (0..patches.len())
+        .map(|k| {
+            patch_box[k].is_some_and(|a| {
+                (0..patches.len()).any(|j| j != k && patch_box[j].is_some_and(|b| a.overlaps(&b)))
+            })
+        })
+        .collect();
+    let candidates: Vec<usize> = (0..tris.len()).filter(|&t| near[owner[t] as usize]).collect();
+    let boxes: Vec<Aabb> = candidates.iter().map(|&t| Aabb::of_points(&points[t])).collect();
     let bvh = Bvh::build(&boxes);
-    for t in 0..tris.len() {
+    for (i, &t) in candidates.iter().enumerate() {
         let k = owner[t] as usize;
         if rejected[k].is_some() {
             continue;
         }
         let mut hit = None;
-        bvh.query(&boxes[t], &boxes, |u| {
-            let j = owner[u as usize] as usize;
+        bvh.query(&boxes[i], &boxes, |u| {
+            let u = candidates[u as usize];
+            let j = owner[u] as usize;
             if hit.is_none()
                 && before(j, k)
                 && rejected[j].is_none()
-                && triangles_intersect_shared(
-                    points[t],
-                    tris[t],
-                    points[u as usize],
-                    tris[u as usize],
-                )
+                && triangles_intersect_shared(points[t], tris[t], points[u], tris[u])
             {
                 hit = Some(j);
             }
