@@ -260,8 +260,8 @@ pub(crate) fn shares_positions(positions: &[[f64; 3]]) -> bool {
 
 /// The report of `clean(mesh, &CleanOptions::non_destructive())` when that cleaning
 /// would give `mesh` back unchanged, told from its half-edge view `he` (built with any
-/// policy), `he.face_components()` and [`shares_positions`] of its positions (`shared`);
-/// `None` when it would change something.
+/// policy) and [`shares_positions`] of its positions (`shared`); `None` when it would
+/// change something.
 ///
 /// The cleaning changes nothing exactly when no two vertices share a position, no face
 /// repeats a vertex or the vertices of another face, and no closed component faces
@@ -273,10 +273,9 @@ pub(crate) fn shares_positions(positions: &[[f64; 3]]) -> bool {
 pub(crate) fn unchanged_by_non_destructive(
     mesh: &Mesh,
     he: &crate::mesh::HalfEdgeMesh,
-    face_component: &[u32],
-    n_components: usize,
     shared: bool,
 ) -> Option<CleanReport> {
+    let (face_component, n_components) = he.face_components();
     let found = he.report();
     if shared || found.degenerate_faces > 0 || found.nonmanifold_edges > 0 || found.inconsistent_edges > 0 {
         return None;

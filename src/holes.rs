@@ -112,7 +112,7 @@ impl Hole {
 /// assert!(holes[0].is_outer_border);
 /// ```
 pub fn detect_holes(mesh: &HalfEdgeMesh) -> Vec<Hole> {
-    detect_holes_by_component(mesh, &mesh.face_components().0)
+    detect_holes_by_component(mesh, mesh.face_components().0)
 }
 
 /// [`detect_holes`] with the [`HalfEdgeMesh::face_components`] already computed.

@@ -1447,7 +1447,7 @@ fn resolve_cross_conflicts(
         if w[0].0 == w[1].0 && w[0].1 == w[1].1 && w[0].2 != w[1].2 {
             let (a, b) = (w[0].2 as usize, w[1].2 as usize);
             let (first, second) = if before(a, b) { (a, b) } else { (b, a) };
-            rejected[second as usize]
+            rejected[second]
                 .get_or_insert(format!("adds an edge that hole {first}'s patch adds too"));
         }
     }
@@ -1570,8 +1570,6 @@ fn refill_conflicts(
 /// whether two vertices share a position (when asked).
 struct View<'a> {
     he: HalfEdgeMesh,
-    he_component: Vec<u32>,
-    components: usize,
     holes: Vec<Hole>,
     index: TriangleIndex<'a>,
     shares_positions: Option<bool>,
@@ -1584,9 +1582,8 @@ impl<'a> View<'a> {
         let (view, (index, shares_positions)) = rayon::join(
             || {
                 HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split).map(|he| {
-                    let (he_component, components) = he.face_components();
-                    let holes = detect_holes_by_component(&he, &he_component);
-                    (he, he_component, components, holes)
+                    let holes = detect_holes_by_component(&he, he.face_components().0);
+                    (he, holes)
                 })
             },
             || {
@@ -1594,11 +1591,9 @@ impl<'a> View<'a> {
                 (index, check_positions.then(|| shares_positions(&mesh.positions)))
             },
         );
-        let (he, he_component, components, holes) = view?;
+        let (he, holes) = view?;
         Ok(View {
             he,
-            he_component,
-            components,
             holes,
             index,
             shares_positions,
@@ -1614,13 +1609,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     let mut clean_report = None;
     if let Some(shared) = view.shares_positions {
         // the view of the input serves when cleaning would not change it (the usual case)
-        let unchanged = unchanged_by_non_destructive(
-            mesh,
-            &view.he,
-            &view.he_component,
-            view.components,
-            shared,
-        );
+        let unchanged = unchanged_by_non_destructive(mesh, &view.he, shared);
         clean_report = Some(match unchanged {
             Some(report) => report,
             None => {
@@ -1633,14 +1622,10 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
         });
     }
     let View {
-        he,
-        he_component,
-        holes,
-        index,
-        ..
+        he, holes, index, ..
     } = view;
     let mut face_component = vec![u32::MAX; mesh.triangles.len()];
-    for (f, &c) in he_component.iter().enumerate() {
+    for (f, &c) in he.face_components().0.iter().enumerate() {
         face_component[he.input_face(f as u32) as usize] = c;
     }
     let ctx = Context {

@@ -81,15 +81,100 @@ pub struct HalfEdgeMesh {
     original_vertex: Vec<u32>,
     /// Input face of each face (differs only where degenerate faces were skipped).
     input_face: Vec<u32>,
+    /// Component of each face ([`HalfEdgeMesh::face_components`]) and their number.
+    face_component: Vec<u32>,
+    n_components: usize,
     report: NonManifoldReport,
+}
+
+/// Labels the fans of corners (each identified with its outgoing half-edge `h`, whose
+/// vertex is `origin[h]`) joined across `twin`, and sets `origin` to the labels. The corners
+/// of a fan form a chain or a cycle: from corner `h`, `twin(prev(h))` is the next corner
+/// round the vertex one way and `next(twin(h))` the other. Fans are labelled in order of
+/// their first corner; a vertex's first fan keeps it, later fans get new vertices. Returns
+/// the input vertex of every vertex and which input vertices were split.
+fn label_fans(origin: &mut [u32], twin: &[u32], n_vertices: usize) -> (Vec<u32>, Vec<bool>) {
+    let next_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 1) % 3;
+    let prev_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 2) % 3;
+    let mut original_vertex: Vec<u32> = (0..n_vertices as u32).collect();
+    let mut fan_vertex = vec![INVALID; origin.len()];
+    let mut vertex_claimed = vec![false; n_vertices];
+    let mut split_vertex = vec![false; n_vertices];
+    for first in 0..origin.len() {
+        if fan_vertex[first] != INVALID {
+            continue;
+        }
+        let v = origin[first] as usize;
+        let label = if !vertex_claimed[v] {
+            vertex_claimed[v] = true;
+            v as u32
+        } else {
+            split_vertex[v] = true;
+            original_vertex.push(v as u32);
+            original_vertex.len() as u32 - 1
+        };
+        fan_vertex[first] = label;
+        // one way round until the fan closes or ends at the boundary, then the other
+        let mut h = first;
+        let mut closed = false;
+        loop {
+            let t = twin[prev_in_face(h)];
+            if t == INVALID {
+                break;
+            }
+            h = t as usize;
+            if h == first {
+                closed = true;
+                break;
+            }
+            fan_vertex[h] = label;
+        }
+        if !closed {
+            let mut h = first;
+            while twin[h] != INVALID {
+                h = next_in_face(twin[h] as usize);
+                fan_vertex[h] = label;
+            }
+        }
+    }
+    origin.copy_from_slice(&fan_vertex);
+    (original_vertex, split_vertex)
+}
+
+/// Components of the faces joined across `twin` (of the interior half-edges, INVALID where
+/// unpaired): the component of each face, numbered in order of their smallest face, and
+/// their number.
+fn components_across_twins(twin: &[u32]) -> (Vec<u32>, usize) {
+    let n = twin.len() / 3;
+    let mut component = vec![INVALID; n];
+    let mut count = 0u32;
+    let mut stack = Vec::new();
+    for seed in 0..n {
+        if component[seed] != INVALID {
+            continue;
+        }
+        component[seed] = count;
+        stack.push(seed as u32);
+        while let Some(f) = stack.pop() {
+            for &t in &twin[3 * f as usize..3 * f as usize + 3] {
+                if t != INVALID && component[t as usize / 3] == INVALID {
+                    component[t as usize / 3] = count;
+                    stack.push(t / 3);
+                }
+            }
+        }
+        count += 1;
+    }
+    (component, count as usize)
 }
 
 impl HalfEdgeMesh {
     /// Builds the half-edge structure of `mesh`; non-manifold input is handled by `policy`.
     ///
     /// Faces that repeat a vertex are skipped (counted in [`NonManifoldReport::degenerate_faces`]).
-    /// Runs in expected O(n): half-edges are grouped by undirected edge with a counting
-    /// sort, and vertex fans are found with a union-find over face corners.
+    /// Runs in O(n): half-edges are grouped by undirected edge with counting sorts, vertex
+    /// fans are found by walking round each vertex, and the face components (found beside
+    /// the fans) are kept for [`HalfEdgeMesh::face_components`].
     pub fn build(mesh: &Mesh, policy: NonManifoldPolicy) -> Result<HalfEdgeMesh> {
         mesh.validate()?;
         let n_vertices = mesh.positions.len();
@@ -141,58 +226,11 @@ impl HalfEdgeMesh {
         }
         drop(edges);
 
-        // Fans: corners (identified with their outgoing half-edge) joined across twins. The
-        // corners of a fan form a chain or a cycle: from corner `h`, `twin(prev(h))` is the
-        // next corner around the vertex one way and `next(twin(h))` the other. Fans are
-        // labelled in order of their first corner; a vertex's first fan keeps it, later
-        // fans get new vertices.
-        let next_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 1) % 3;
-        let prev_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 2) % 3;
-        let mut original_vertex: Vec<u32> = (0..n_vertices as u32).collect();
-        let mut fan_vertex = vec![INVALID; n_interior];
-        let mut vertex_claimed = vec![false; n_vertices];
-        let mut split_vertex = vec![false; n_vertices];
-        for first in 0..n_interior {
-            if fan_vertex[first] != INVALID {
-                continue;
-            }
-            let v = origin[first] as usize;
-            let label = if !vertex_claimed[v] {
-                vertex_claimed[v] = true;
-                v as u32
-            } else {
-                split_vertex[v] = true;
-                original_vertex.push(v as u32);
-                original_vertex.len() as u32 - 1
-            };
-            fan_vertex[first] = label;
-            // one way round until the fan closes or ends at the boundary, then the other
-            let mut h = first;
-            let mut closed = false;
-            loop {
-                let t = twin[prev_in_face(h)];
-                if t == INVALID {
-                    break;
-                }
-                h = t as usize;
-                if h == first {
-                    closed = true;
-                    break;
-                }
-                fan_vertex[h] = label;
-            }
-            if !closed {
-                let mut h = first;
-                while twin[h] != INVALID {
-                    h = next_in_face(twin[h] as usize);
-                    fan_vertex[h] = label;
-                }
-            }
-        }
-        for (o, &label) in origin.iter_mut().zip(&fan_vertex) {
-            *o = label;
-        }
-        drop(fan_vertex);
+        // the fans of the vertices, and beside them the components (both need only twins)
+        let ((original_vertex, split_vertex), (face_component, n_components)) = rayon::join(
+            || label_fans(&mut origin, &twin, n_vertices),
+            || components_across_twins(&twin),
+        );
         report.nonmanifold_vertices = split_vertex.iter().filter(|&&s| s).count();
         report.added_vertices = original_vertex.len() - n_vertices;
         if policy == NonManifoldPolicy::Reject && !report.is_manifold() {
@@ -205,6 +243,7 @@ impl HalfEdgeMesh {
             original_vertex.iter().map(|&v| mesh.positions[v as usize]).collect();
 
         // Boundary half-edges: one twin for every unpaired interior half-edge.
+        let next_in_face = |h: usize| 3 * (h / 3) + (h % 3 + 1) % 3;
         let total_vertices = positions.len();
         let mut vertex_half_edge = vec![INVALID; total_vertices];
         for h in 0..n_interior {
@@ -242,6 +281,8 @@ impl HalfEdgeMesh {
             vertex_half_edge,
             original_vertex,
             input_face,
+            face_component,
+            n_components,
             report,
         })
     }
@@ -356,30 +397,8 @@ impl HalfEdgeMesh {
     /// face (numbered in order of their smallest face) and the number of components.
     ///
     /// Pieces that touch the rest only at a vertex are components of their own.
-    pub fn face_components(&self) -> (Vec<u32>, usize) {
-        let n = self.n_faces();
-        let mut component = vec![INVALID; n];
-        let mut count = 0u32;
-        let mut stack = Vec::new();
-        for seed in 0..n {
-            if component[seed] != INVALID {
-                continue;
-            }
-            component[seed] = count;
-            stack.push(seed as u32);
-            while let Some(f) = stack.pop() {
-                for k in 0..3 {
-                    if let Some(g) = self.face(self.twin(3 * f + k)) {
-                        if component[g as usize] == INVALID {
-                            component[g as usize] = count;
-                            stack.push(g);
-                        }
-                    }
-                }
-            }
-            count += 1;
-        }
-        (component, count as usize)
+    pub fn face_components(&self) -> (&[u32], usize) {
+        (&self.face_component, self.n_components)
     }
     /// All boundary loops, each as its half-edges in order, in a deterministic order.
     pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
