@@ -1566,6 +1566,14 @@ fn refill_conflicts(
     }
 }
 
+/// A rough measure of the work of filling `hole`: its boundary edges plus the number of
+/// triangles of the ring's size that cover its projected area.
+fn expected_work(hole: &Hole) -> f64 {
+    let size = hole.ring_mean_edge_length;
+    let covered = if size > 0.0 { hole.projected_area / (size * size) } else { 0.0 };
+    hole.edge_count() as f64 + if covered.is_finite() { covered } else { 0.0 }
+}
+
 /// The half-edge view of a mesh, its face components and holes, the face index, and
 /// whether two vertices share a position (when asked).
 struct View<'a> {
@@ -1634,13 +1642,18 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
         adjacency: LoopAdjacency::new(mesh, &holes),
         face_component,
     };
-    let results: Vec<(HoleReport, Option<Patch>)> = holes
-        .par_iter()
-        .enumerate()
-        .map(|(k, hole)| fill_one(&ctx, options, k, hole))
+    // the largest holes first, each taken by the next free thread (longest first keeps
+    // the threads evenly loaded); results go back to hole order
+    let mut order: Vec<usize> = (0..holes.len()).collect();
+    order.sort_by(|&a, &b| expected_work(&holes[b]).total_cmp(&expected_work(&holes[a])));
+    let mut results: Vec<(usize, (HoleReport, Option<Patch>))> = order
+        .into_iter()
+        .par_bridge()
+        .map(|k| (k, fill_one(&ctx, options, k, &holes[k])))
         .collect();
+    results.sort_unstable_by_key(|r| r.0);
     let (mut reports, mut patches): (Vec<HoleReport>, Vec<Option<Patch>>) =
-        results.into_iter().unzip();
+        results.into_iter().map(|r| r.1).unzip();
     let conflicted =
         resolve_cross_conflicts(&ctx, &mut patches, &mut reports, &vec![0; holes.len()]);
     refill_conflicts(&ctx, options, &holes, &mut patches, &mut reports, conflicted);
