@@ -20,14 +20,32 @@ use crate::holes::Hole;
 use crate::mesh::topology::{WordMap, WordSet};
 use crate::mesh::HalfEdgeMesh;
 
-/// Split / collapse / flip / relax rounds. Five and three final sweeps measured as good as
-/// eight and four (median Chamfer of the benchmark's cut holes within 1 %, p5 minimum
-/// angle within 1° on spot, cow, homer and fandisk) for 40 % less work; four and two lost
-/// 6° of p5 angle on the smallest holes.
-const ROUNDS: usize = 5;
+/// How much work a refinement does: split / collapse / flip / relax rounds, then
+/// relaxation sweeps.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Passes {
+    rounds: usize,
+    final_relaxations: usize,
+}
 
-/// Relaxation sweeps after the last round.
-const FINAL_RELAXATIONS: usize = 3;
+impl Passes {
+    /// What [`refine_patch`] does. Five rounds and three final sweeps measured as good as
+    /// eight and four (median Chamfer of the benchmark's cut holes within 1 %, p5 minimum
+    /// angle within 1° on spot, cow, homer and fandisk) for 40 % less work; four and two
+    /// lost 6° of p5 angle on the smallest holes.
+    pub(crate) const FULL: Passes = Passes {
+        rounds: 5,
+        final_relaxations: 3,
+    };
+    /// Enough before fairing, which moves every new vertex, when a full refinement follows
+    /// it: three rounds and one sweep gave the same cut-hole Chamfer medians (within 1 %)
+    /// and p5 angles (within 1°) as a full one there, for 4 % less time of the whole fill
+    /// of the bunny.
+    pub(crate) const BEFORE_FAIRING: Passes = Passes {
+        rounds: 3,
+        final_relaxations: 1,
+    };
+}
 
 /// A refined patch may have at most this many triangles.
 const MAX_TRIANGLES: usize = 4_000_000;
@@ -644,6 +662,17 @@ pub fn refine_patch(
     patch: &Patch,
     density: f64,
 ) -> Result<Patch, Declined> {
+    refine_patch_with(mesh, hole, patch, density, Passes::FULL)
+}
+
+/// [`refine_patch`] with the amount of work given.
+pub(crate) fn refine_patch_with(
+    mesh: &HalfEdgeMesh,
+    hole: &Hole,
+    patch: &Patch,
+    density: f64,
+    passes: Passes,
+) -> Result<Patch, Declined> {
     if !(density > 0.0 && density.is_finite()) {
         return Err(Declined::new(format!(
             "refinement: density {density} is not a positive number"
@@ -684,13 +713,13 @@ pub fn refine_patch(
     points.extend(patch.interior.iter().map(|p| DVec3::from_array(*p)));
     let mut work = Work::new(points, size, nb, &patch.triangles)?;
     work.mesh_chords = mesh_chords(mesh, hole);
-    for _ in 0..ROUNDS {
+    for _ in 0..passes.rounds {
         work.split_long()?;
         work.collapse_short();
         work.flip_all();
         work.relax();
     }
-    for _ in 0..FINAL_RELAXATIONS {
+    for _ in 0..passes.final_relaxations {
         work.flip_all();
         work.relax();
     }

@@ -13,6 +13,7 @@ use rayon::prelude::*;
 
 use crate::clean::{shares_positions, unchanged_by_non_destructive, CleanOptions, CleanReport};
 use crate::error::{Error, Result};
+use crate::refine::{refine_patch_with, Passes};
 use crate::fair::Fairing;
 use crate::holes::{detect_holes_by_component, Hole};
 use crate::intersect::{
@@ -1332,7 +1333,12 @@ fn shape_patch(
 ) -> std::result::Result<(Patch, Shaping), Rejection> {
     let mut notes: Vec<String> = Vec::new();
     let refined = if options.refine {
-        match crate::refine::refine_patch(ctx.he, hole, &raw, options.density) {
+        let passes = if options.fairing == Fairing::None {
+            Passes::FULL
+        } else {
+            Passes::BEFORE_FAIRING
+        };
+        match refine_patch_with(ctx.he, hole, &raw, options.density, passes) {
             Ok(p) => Some(p),
             Err(d) => {
                 notes.push(d.reason);
@@ -1378,6 +1384,12 @@ fn shape_patch(
         }
     }
     if let Some(p) = refined {
+        // refined before fairing with fewer passes: finished here as when it is not faired
+        let p = if options.fairing == Fairing::None {
+            p
+        } else {
+            crate::refine::refine_patch(ctx.he, hole, &p, options.density).unwrap_or(p)
+        };
         match validate_patch(ctx, hole, &p) {
             Ok(()) => {
                 let mut done = shaping(Fairing::None, &notes);
