@@ -195,33 +195,33 @@ impl HalfEdgeMesh {
         let n_interior = 3 * n_faces;
         let edges = EdgeGroups::build(n_vertices, &tris)?;
         let mut origin: Vec<u32> = tris.iter().flat_map(|t| t.iter().copied()).collect();
-        let head = |h: usize| tris[h / 3][(h % 3 + 1) % 3];
 
         // Pair half-edges of the same undirected edge that run in opposite directions.
         let mut twin = vec![INVALID; n_interior];
         for e in 0..edges.count() {
-            let group = edges.group(e);
+            let (group, forward) = (edges.group(e), edges.forward(e));
+            if let ([ha, hb], [fa, fb]) = (group, forward) {
+                if fa != fb {
+                    twin[*ha as usize] = *hb;
+                    twin[*hb as usize] = *ha;
+                } else {
+                    report.inconsistent_edges += 1;
+                }
+                continue;
+            }
             if group.len() > 2 {
                 report.nonmanifold_edges += 1;
             }
-            let mut paired_any = false;
-            for (a, &ha) in group.iter().enumerate() {
-                let ha = ha as usize;
-                if twin[ha] != INVALID {
+            for a in 0..group.len() {
+                if twin[group[a] as usize] != INVALID {
                     continue;
                 }
-                for &hb in &group[a + 1..] {
-                    let hb = hb as usize;
-                    if twin[hb] == INVALID && origin[ha] == head(hb) {
-                        twin[ha] = hb as u32;
-                        twin[hb] = ha as u32;
-                        paired_any = true;
-                        break;
-                    }
+                let partner = (a + 1..group.len())
+                    .find(|&b| twin[group[b] as usize] == INVALID && forward[a] != forward[b]);
+                if let Some(b) = partner {
+                    twin[group[a] as usize] = group[b];
+                    twin[group[b] as usize] = group[a];
                 }
-            }
-            if group.len() == 2 && !paired_any {
-                report.inconsistent_edges += 1;
             }
         }
         drop(edges);

@@ -79,6 +79,8 @@ pub(crate) fn bucket_by_key(
 pub(crate) struct EdgeGroups {
     /// Half-edge ids, group after group.
     half_edges: Vec<u32>,
+    /// Whether each of `half_edges` runs from the smaller endpoint to the larger.
+    forward: Vec<bool>,
     /// Group `e` is `half_edges[start[e]..start[e + 1]]`.
     start: Vec<u32>,
 }
@@ -103,7 +105,8 @@ impl EdgeGroups {
             if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
                 for k in 0..3 {
                     let (a, b) = (t[k], t[(k + 1) % 3]);
-                    items.push([a.min(b), a.max(b), (3 * f + k) as u32]);
+                    // the id below 2^31 (checked above), the direction in the top bit
+                    items.push([a.min(b), a.max(b), (3 * f + k) as u32 | ((a < b) as u32) << 31]);
                 }
             }
         }
@@ -132,8 +135,13 @@ impl EdgeGroups {
             }
         }
         start.push(items.len() as u32);
-        let half_edges = items.into_iter().map(|item| item[2]).collect();
-        Ok(EdgeGroups { half_edges, start })
+        let half_edges = items.iter().map(|item| item[2] & !(1 << 31)).collect();
+        let forward = items.iter().map(|item| item[2] >> 31 == 1).collect();
+        Ok(EdgeGroups {
+            half_edges,
+            forward,
+            start,
+        })
     }
 
     /// Number of undirected edges.
@@ -144,6 +152,12 @@ impl EdgeGroups {
     /// The half-edges of edge `e`, in increasing order.
     pub(crate) fn group(&self, e: usize) -> &[u32] {
         &self.half_edges[self.start[e] as usize..self.start[e + 1] as usize]
+    }
+
+    /// For each half-edge of [`EdgeGroups::group`]`(e)`, whether it runs from the edge's
+    /// smaller endpoint to the larger.
+    pub(crate) fn forward(&self, e: usize) -> &[bool] {
+        &self.forward[self.start[e] as usize..self.start[e + 1] as usize]
     }
 }
 
