@@ -672,19 +672,16 @@ pub fn patch_conflict(
 /// face of `index` other than at `a` or `b` themselves (faces that contain `a` or `b` are
 /// tested beyond that vertex).
 pub fn segment_crosses(index: &TriangleIndex, a: u32, b: u32) -> bool {
-    segment_crossing(index, a, b).is_some()
+    !segment_crossings(index, a, b).is_empty()
 }
 
-/// The smallest face that the segment `a`–`b` passes through as [`segment_crosses`] tests
-/// it, if any.
-pub fn segment_crossing(index: &TriangleIndex, a: u32, b: u32) -> Option<u32> {
+/// The faces that the segment `a`–`b` passes through as [`segment_crosses`] tests it, in
+/// increasing order.
+pub fn segment_crossings(index: &TriangleIndex, a: u32, b: u32) -> Vec<u32> {
     let (pa, pb) = (index.position(a), index.position(b));
     let bbox = Aabb::of_points(&[pa, pb]);
-    let mut first: Option<u32> = None;
+    let mut crossed = Vec::new();
     index.query(&bbox, |f| {
-        if first.is_some_and(|h| h < f) {
-            return;
-        }
         let t = index.triangle(f);
         let p = index.points(f);
         let has_a = t.contains(&a);
@@ -720,10 +717,11 @@ pub fn segment_crossing(index: &TriangleIndex, a: u32, b: u32) -> Option<u32> {
             }
         };
         if crosses {
-            first = Some(f);
+            crossed.push(f);
         }
     });
-    first
+    crossed.sort_unstable();
+    crossed
 }
 
 #[cfg(test)]

@@ -189,7 +189,7 @@ fn clean<'py>(
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, method="auto", max_hole_edges=None, max_hole_diameter=None,
     keep_borders=false, holes=None, threads=None, fair="triharmonic", refine=true, density=1.0,
-    clean_first=false))]
+    clean_first=false, fill_pierced_loops=false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn fill_holes<'py>(
     py: Python<'py>,
@@ -205,6 +205,7 @@ fn fill_holes<'py>(
     refine: bool,
     density: f64,
     clean_first: bool,
+    fill_pierced_loops: bool,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, String)> {
     let Some(method) = FillMethod::from_name(method) else {
         let names: Vec<&str> = FillMethod::ALL.iter().map(|m| m.name()).collect();
@@ -226,6 +227,7 @@ fn fill_holes<'py>(
         refine,
         density,
         clean_first,
+        fill_pierced_loops,
     };
     let (filled, report) = run(py, move || crate::fill_holes(&mesh, &options))?;
     let (v, f) = mesh_to_arrays(py, &filled)?;

@@ -869,3 +869,91 @@ fn clean_first_equals_cleaning_then_filling() {
         assert_eq!(filled, expected, "case {case}");
     }
 }
+
+/// The faces that the edges of a loop pass through (brute force over every face).
+fn faces_pierced_by_loop(mesh: &Mesh, loop_vertices: &[u32]) -> Vec<u32> {
+    let n = loop_vertices.len();
+    let pos = |v: u32| DVec3::from_array(mesh.positions[v as usize]);
+    let mut faces: Vec<u32> = (0..n)
+        .flat_map(|i| {
+            let (a, b) = (loop_vertices[i], loop_vertices[(i + 1) % n]);
+            mesh.triangles.iter().enumerate().filter_map(move |(f, t)| {
+                (!t.contains(&a) && !t.contains(&b) && segment_pierces_triangle(pos(a), pos(b), t.map(pos)))
+                    .then_some(f as u32)
+            })
+        })
+        .collect();
+    faces.sort_unstable();
+    faces.dedup();
+    faces
+}
+
+/// With `fill_pierced_loops`, the holes whose own loop passes through the mesh are filled
+/// too where a patch exists, and their patches intersect nothing but what is allowed: the
+/// other parts that the loop passes through and the faces of its own part that it passes
+/// through (computed here by brute force). Every other hole is filled as by default.
+#[test]
+fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
+    for name in ["teapot.obj", "suzanne.obj", "beetle.obj"] {
+        let Some(model) = shared_model(name) else {
+            return;
+        };
+        let cleaning = if name == "beetle.obj" {
+            CleanOptions::default()
+        } else {
+            CleanOptions::non_destructive()
+        };
+        let (model, _) = clean(&model, &cleaning).unwrap();
+        let he = HalfEdgeMesh::build(&model, NonManifoldPolicy::Split).unwrap();
+        let (he_component, _) = he.face_components();
+        let mut component = vec![u32::MAX; model.triangles.len()];
+        for (f, &c) in he_component.iter().enumerate() {
+            component[he.input_face(f as u32) as usize] = c;
+        }
+        let holes = detect_holes(&he);
+        let mut allowed: Vec<u32> = Vec::new();
+        let mut pierced = 0;
+        for hole in &holes {
+            let crossed = faces_pierced_by_loop(&model, &hole.vertices);
+            pierced += !crossed.is_empty() as usize;
+            for &f in &crossed {
+                let c = component[f as usize];
+                if c as usize == hole.component {
+                    allowed.push(f);
+                } else {
+                    allowed.extend((0..model.triangles.len() as u32).filter(|&g| component[g as usize] == c));
+                }
+            }
+        }
+        allowed.sort_unstable();
+        allowed.dedup();
+        let options = FillOptions {
+            fill_pierced_loops: true,
+            ..FillOptions::default()
+        };
+        let (out, report) = fill_holes(&model, &options).unwrap();
+        let (_, default_report) = fill_holes(&model, &FillOptions::default()).unwrap();
+        assert!(pierced > 0, "{name}: no pierced loop to test");
+        for (h, d) in report.holes.iter().zip(&default_report.holes) {
+            if d.status == HoleStatus::Filled {
+                assert_eq!(h.status, HoleStatus::Filled, "{name} hole {}: filled by default", h.index);
+            }
+            let pierced_by_default = matches!(&d.status,
+                HoleStatus::LeftOpen { reason } if reason.starts_with(holefill::fill::LOOP_PASSES_THROUGH_MESH));
+            assert_eq!(h.crossing.is_some(), pierced_by_default, "{name} hole {}: {:?}", h.index, h.crossing);
+        }
+        let newly = report.filled() - default_report.filled();
+        eprintln!("{name}: {pierced} pierced loops, {newly} more holes filled with fill_pierced_loops");
+        assert!(newly > 0, "{name}: no pierced hole filled");
+        assert_eq!(&out.triangles[..model.triangles.len()], &model.triangles[..], "{name}: original triangles kept");
+        let new_faces = model.triangles.len() as u32;
+        for (f, g) in self_intersections(&out).into_iter().filter(|&(_, g)| g >= new_faces) {
+            assert!(
+                f < new_faces && allowed.binary_search(&f).is_ok(),
+                "{name}: new face {g} intersects face {f}, which no pierced loop crosses"
+            );
+        }
+        let he = HalfEdgeMesh::build(&out, NonManifoldPolicy::Split).unwrap();
+        assert_eq!(detect_holes(&he).len(), report.left_open(), "{name}: no other boundary left");
+    }
+}

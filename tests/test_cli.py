@@ -149,6 +149,16 @@ def test_fill_writes_closed_mesh_and_report(holed_ply, tmp_path):
     assert len(left) == 1 and left[0].is_outer_border
 
 
+def test_fill_pierced_flag_closes_the_teapot(tmp_path):
+    out, rep = tmp_path / "teapot.ply", tmp_path / "fill.json"
+    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep, "--fill-pierced")
+    assert r.returncode == 0, r.stderr
+    report = json.loads(rep.read_text())
+    assert [h["status"] for h in report["holes"]] == ["filled"] * 6
+    assert sum(h["crossing"] is not None for h in report["holes"]) == 1
+    assert len(hf.detect_holes(hf.load_mesh(str(out)))) == 0
+
+
 def test_fill_options_are_checked(holed_ply, tmp_path):
     for bad in (["--method", "magic"], ["--max-hole-edges", "0"], ["--holes", "a,b"], ["--threads", "-2"]):
         r = run_cli("fill", holed_ply, "-o", tmp_path / "x.ply", *bad)

@@ -92,6 +92,21 @@ def test_teapot_closes_every_hole_but_the_handle_end_through_its_body():
     assert report.left_open <= 1
 
 
+def test_teapot_handle_end_closes_on_request_crossing_only_the_body():
+    # with fill_pierced_loops the handle end closes too; its patch may cross the body (the
+    # part its loop passes through) and nothing else, and its report says so
+    v, f = hf.load_mesh(shared_model_path("teapot.obj"))
+    (cv, cf), _ = hf.clean((v, f), non_destructive=True)
+    (fv, ff), report = hf.fill_holes((cv, cf), fill_pierced_loops=True)
+    assert (len(report.holes), report.filled) == (6, 6)
+    assert len(hf.detect_holes((fv, ff))) == 0
+    assert np.array_equal(ff[: len(cf)], cf) and np.array_equal(fv[: len(cv)], cv), "original mesh changed"
+    (pierced,) = [h for h in report.holes if h.crossing]
+    assert "other part" in pierced.crossing and "fill_pierced_loops" in pierced.crossing
+    _, default = hf.fill_holes((cv, cf))
+    assert default.holes[pierced.index].status == "left_open"
+
+
 @pytest.mark.parametrize("name", ["woody.obj", "alligator.obj"])
 def test_outline_of_a_flat_sheet_closes_with_a_pillow_behind_it(name):
     # these models are flat sheets (z = 0, facing +z): their one loop is the outline, closed

@@ -222,7 +222,9 @@ class HoleFill:
     ``"plain"`` or ``"inflated"`` (the retry under pressure), ``declined`` the reason it was
     not used (``None`` for the one used).
     ``refined`` and ``fairing`` say how the stitched patch was finished; ``shape_note`` says
-    why it is less refined or faired than asked (a finished patch failed validation)."""
+    why it is less refined or faired than asked (a finished patch failed validation);
+    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross (with
+    ``fill_pierced_loops``)."""
 
     index: int
     boundary_edges: int
@@ -237,6 +239,7 @@ class HoleFill:
     refined: bool = False
     fairing: str = "none"
     shape_note: Optional[str] = None
+    crossing: Optional[str] = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready dictionary."""
@@ -279,6 +282,7 @@ def fill_holes(
     fair: str = "triharmonic",
     refine: bool = True,
     density: float = 1.0,
+    fill_pierced_loops: bool = False,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -303,6 +307,12 @@ def fill_holes(
     (welding of identical positions, removal of degenerate and duplicate faces,
     orientation), so seams of a file are not taken for holes. The result starts with the
     (cleaned) input's vertices and faces, unchanged and in order, followed by the patches'.
+
+    A hole whose own loop passes through a face of the mesh (a tube end stuck through a
+    wall, an eye rim through the eyeball) cannot be closed without an intersection, so it
+    is left open by default. With ``fill_pierced_loops`` it is filled too, its patch
+    crossing only the other parts that the loop passes through and the faces of its own
+    part that it passes through; the hole's ``crossing`` says so.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
@@ -313,6 +323,7 @@ def fill_holes(
         vertices, faces, method=method, max_hole_edges=max_hole_edges, max_hole_diameter=max_hole_diameter,
         keep_borders=keep_borders, holes=None if holes is None else [int(i) for i in holes], threads=threads,
         fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first),
+        fill_pierced_loops=bool(fill_pierced_loops),
     )
     data = json.loads(raw)
     data["holes"] = [HoleFill(**h) for h in data["holes"]]

@@ -13,11 +13,12 @@ use rayon::prelude::*;
 
 use crate::clean::{shares_positions, unchanged_by_non_destructive, CleanOptions, CleanReport};
 use crate::error::{Error, Result};
+use crate::mesh::topology::WordMap;
 use crate::refine::{refine_patch_with, Passes};
 use crate::fair::Fairing;
 use crate::holes::{detect_holes_by_component, Hole};
 use crate::intersect::{
-    patch_conflict, segment_crossing, triangles_intersect_shared, Aabb, Bvh, Conflict,
+    patch_conflict, segment_crossings, triangles_intersect_shared, Aabb, Bvh, Conflict,
     TriangleIndex,
 };
 use crate::mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, INVALID};
@@ -169,6 +170,12 @@ pub struct FillOptions {
     /// are not taken for holes; the result then starts with the cleaned mesh. The Python
     /// and command-line interfaces do this by default.
     pub clean_first: bool,
+    /// Fill the holes whose own loop passes through the mesh ([`LOOP_PASSES_THROUGH_MESH`])
+    /// too. Every patch of such a hole intersects the faces its loop passes through, so
+    /// its patches may cross the other parts (components) that the loop passes through and
+    /// the faces of its own part that the loop passes through, and nothing else; the
+    /// hole's [`HoleReport::crossing`] says so. Off by default: those holes stay open.
+    pub fill_pierced_loops: bool,
 }
 
 impl Default for FillOptions {
@@ -184,6 +191,7 @@ impl Default for FillOptions {
             refine: true,
             density: 1.0,
             clean_first: false,
+            fill_pierced_loops: false,
         }
     }
 }
@@ -243,6 +251,10 @@ pub struct HoleReport {
     pub fairing: Fairing,
     /// Why the stitched patch is less refined or faired than the options asked for.
     pub shape_note: Option<String>,
+    /// For a hole whose loop passes through the mesh, tried with
+    /// [`FillOptions::fill_pierced_loops`]: where its loop passes through the mesh and what
+    /// its patches were allowed to cross.
+    pub crossing: Option<String>,
 }
 
 /// What [`fill_holes`] did, hole by hole.
@@ -319,7 +331,7 @@ impl FillReport {
                 })
                 .collect();
             s.push_str(&format!(
-                "{{\"index\":{},\"boundary_edges\":{},\"perimeter\":{},\"method\":{},\"tried\":[{}],\"new_vertices\":{},\"new_faces\":{},\"seconds\":{},\"status\":\"{}\",\"reason\":{},\"refined\":{},\"fairing\":\"{}\",\"shape_note\":{}}}",
+                "{{\"index\":{},\"boundary_edges\":{},\"perimeter\":{},\"method\":{},\"tried\":[{}],\"new_vertices\":{},\"new_faces\":{},\"seconds\":{},\"status\":\"{}\",\"reason\":{},\"refined\":{},\"fairing\":\"{}\",\"shape_note\":{},\"crossing\":{}}}",
                 h.index,
                 h.boundary_edges,
                 json_number(h.perimeter),
@@ -333,6 +345,7 @@ impl FillReport {
                 h.refined,
                 h.fairing.name(),
                 h.shape_note.as_deref().map_or("null".to_string(), json_string),
+                h.crossing.as_deref().map_or("null".to_string(), json_string),
             ));
         }
         s.push_str("],\"clean\":");
@@ -574,6 +587,8 @@ struct Context<'a> {
     /// Component (of [`HalfEdgeMesh::face_components`]) of each input face; `u32::MAX`
     /// for faces the half-edge view skipped.
     face_component: Vec<u32>,
+    /// The holes whose own loop passes through the mesh, by their first half-edge.
+    pierced: WordMap<u32, Pierced>,
 }
 
 /// Why a patch failed validation, and the mesh face it hit if it intersects the mesh.
@@ -626,7 +641,11 @@ fn validate_placement(
         .map(|p| DVec3::from_array(*p))
         .collect();
     let triangles: Vec<[u32; 3]> = patch.triangles.iter().map(|t| t.map(global)).collect();
-    match patch_conflict(&ctx.index, &extra, &triangles, &[]) {
+    let crossable = ctx
+        .pierced
+        .get(&hole.half_edges[0])
+        .map_or(&[][..], |p| &p.crossable[..]);
+    match patch_conflict(&ctx.index, &extra, &triangles, crossable) {
         None => Ok(()),
         Some(Conflict::WithMesh { face, .. }) => Err(Rejection {
             declined: Declined::new(format!("patch intersects mesh face {face}")),
@@ -902,28 +921,86 @@ pub const CROSSES_OTHER_PART: &str =
 /// intersect that face.
 pub const LOOP_PASSES_THROUGH_MESH: &str = "the loop itself passes through the mesh";
 
-/// The reason to leave `hole` open at once when an edge of its loop passes through a mesh
-/// face ([`LOOP_PASSES_THROUGH_MESH`]); `None` when no loop edge does.
-fn loop_passes_through_mesh(ctx: &Context<'_>, hole: &Hole) -> Option<String> {
+/// A hole whose own loop passes through mesh faces ([`LOOP_PASSES_THROUGH_MESH`]).
+struct Pierced {
+    /// Why it is left open (without [`FillOptions::fill_pierced_loops`]).
+    reason: String,
+    /// What its report says when it is filled anyway.
+    crossing: String,
+    /// The faces its patches may intersect when it is filled anyway, in increasing order:
+    /// every face of the other components that the loop passes through and the faces of
+    /// its own component that the loop passes through.
+    crossable: Vec<u32>,
+}
+
+/// Whether an edge of `hole`'s loop passes through a mesh face, and if so what that allows
+/// with `fill_pierced_loops` (`component_faces`: the faces of each component, in order).
+fn pierced_loop(
+    index: &TriangleIndex<'_>,
+    face_component: &[u32],
+    component_faces: &[Vec<u32>],
+    hole: &Hole,
+    fill_pierced_loops: bool,
+) -> Option<Pierced> {
     let n = hole.vertices.len();
-    (0..n).find_map(|i| {
+    let mut crossed: Vec<(u32, u32, u32)> = Vec::new();
+    for i in 0..n {
         let (a, b) = (hole.vertices[i], hole.vertices[(i + 1) % n]);
-        segment_crossing(&ctx.index, a, b).map(|f| {
-            let part = match ctx.face_component.get(f as usize) {
-                Some(&c) if c != u32::MAX && c as usize != hole.component => {
-                    format!(" (another part, component {c})")
-                }
-                _ => String::new(),
-            };
-            format!(
-                "{LOOP_PASSES_THROUGH_MESH}: its edge {a}–{b} crosses mesh face {f}{part}, so every patch would intersect that face"
-            )
-        })
+        crossed.extend(segment_crossings(index, a, b).into_iter().map(|f| (a, b, f)));
+    }
+    let &(a, b, f) = crossed.first()?;
+    let part = |f: u32| face_component.get(f as usize).copied().filter(|&c| c != u32::MAX);
+    let other = match part(f) {
+        Some(c) if c as usize != hole.component => format!(" (another part, component {c})"),
+        _ => String::new(),
+    };
+    let reason = format!(
+        "{LOOP_PASSES_THROUGH_MESH}: its edge {a}–{b} crosses mesh face {f}{other}, so every patch would intersect that face"
+    );
+    let mut parts: Vec<u32> = crossed
+        .iter()
+        .filter_map(|&(_, _, f)| part(f))
+        .filter(|&c| c as usize != hole.component)
+        .collect();
+    parts.sort_unstable();
+    parts.dedup();
+    let mut own: Vec<u32> = crossed
+        .iter()
+        .map(|&(_, _, f)| f)
+        .filter(|&f| part(f).is_none_or(|c| c as usize == hole.component))
+        .collect();
+    own.sort_unstable();
+    own.dedup();
+    let mut allowed = Vec::new();
+    if !parts.is_empty() {
+        allowed.push(format!("the other part(s) {parts:?}"));
+    }
+    if !own.is_empty() {
+        allowed.push(format!("{} face(s) of its own part that the loop passes through", own.len()));
+    }
+    let crossing = format!(
+        "its loop passes through {} mesh face(s), the first at its edge {a}–{b}; its patch may cross {} (fill_pierced_loops)",
+        crossed.len(),
+        allowed.join(" and ")
+    );
+    let crossable = if fill_pierced_loops {
+        let mut faces: Vec<u32> = parts
+            .iter()
+            .flat_map(|&c| component_faces[c as usize].iter().copied())
+            .chain(own)
+            .collect();
+        faces.sort_unstable();
+        faces
+    } else {
+        Vec::new()
+    };
+    Some(Pierced {
+        reason,
+        crossing,
+        crossable,
     })
 }
 
-/// Whether every face beside the loop lies in the hole's plane facing against the patch
-/// normal: the loop is the border of a flat sheet, and a patch could only cover the
 /// sheet's back.
 fn bounds_flat_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
     lp.face_normals.iter().all(|n| n.dot(normal) < -0.999)
@@ -994,6 +1071,7 @@ fn fill_one(
         refined: false,
         fairing: Fairing::None,
         shape_note: None,
+        crossing: None,
     };
     let excluded = if options
         .holes
@@ -1021,10 +1099,15 @@ fn fill_one(
         report.seconds = started.elapsed().as_secs_f64();
         return (report, None);
     }
-    if let Some(reason) = loop_passes_through_mesh(ctx, hole) {
-        report.status = HoleStatus::LeftOpen { reason };
-        report.seconds = started.elapsed().as_secs_f64();
-        return (report, None);
+    if let Some(pierced) = ctx.pierced.get(&hole.half_edges[0]) {
+        if !options.fill_pierced_loops {
+            report.status = HoleStatus::LeftOpen {
+                reason: pierced.reason.clone(),
+            };
+            report.seconds = started.elapsed().as_secs_f64();
+            return (report, None);
+        }
+        report.crossing = Some(pierced.crossing.clone());
     }
     let lp = HoleLoop::new(ctx.he, hole).ok();
     // the flat patches of a flat sheet's outline would lie on the sheet: only inflated ones
@@ -1648,11 +1731,32 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     for (f, &c) in he.face_components().0.iter().enumerate() {
         face_component[he.input_face(f as u32) as usize] = c;
     }
+    let component_faces: Vec<Vec<u32>> = if options.fill_pierced_loops {
+        let mut faces = vec![Vec::new(); he.face_components().1];
+        for (f, &c) in face_component.iter().enumerate() {
+            if c != u32::MAX {
+                faces[c as usize].push(f as u32);
+            }
+        }
+        faces
+    } else {
+        Vec::new()
+    };
+    let pierced = holes
+        .par_iter()
+        .filter_map(|h| {
+            pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
+                .map(|p| (h.half_edges[0], p))
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect();
     let ctx = Context {
         he: &he,
         index,
         adjacency: LoopAdjacency::new(mesh, &holes),
         face_component,
+        pierced,
     };
     // the largest holes first, each taken by the next free thread (longest first keeps
     // the threads evenly loaded); results go back to hole order
@@ -1706,7 +1810,8 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
 /// along the hole's normal (stronger near the loop), both ways, to heights of up to the loop's radius
 /// ([`crate::fair::inflate_patch`]) — and the note says how much. A hole that no patch
 /// fills cleanly stays open and its report says why; one whose loop itself passes through
-/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is left open at once. The patches are
+/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is left open at once, unless
+/// [`FillOptions::fill_pierced_loops`] asks to fill it crossing only what its loop crosses. The patches are
 /// stitched in hole order: the output starts with the input's vertices and triangles,
 /// unchanged, followed by the new ones. The output is the same for any thread count.
 ///
