@@ -3,6 +3,11 @@
 //! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → …`; each stage is
 //! one module with one public function. See `README.md` for the whole pipeline.
 
+// `!(x > 0.0)` is meant: it is true for NaN too, which is what the checks want
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// loops that index several arrays at once read better with the index
+#![allow(clippy::needless_range_loop)]
+
 pub mod clean;
 pub mod error;
 pub mod fair;

@@ -1692,7 +1692,7 @@ pub fn advancing_front(
         let front = surface_front_as(mesh, hole, corner_enhancement, as_graph)?;
         let (points, triangles) = front.run()?;
         // a loop through a pinch vertex holds the vertex twice: no triangle may use both
-        let input = |i: u32| hole.vertices.get(i as usize).copied().map_or(Err(i), Ok);
+        let input = |i: u32| hole.vertices.get(i as usize).copied().ok_or(i);
         if triangles.iter().any(|t| {
             let [a, b, c] = t.map(input);
             a == b || b == c || c == a

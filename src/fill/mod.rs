@@ -1086,13 +1086,14 @@ fn fill_one(
             "{} boundary edges exceed max_hole_edges {max}",
             hole.edge_count()
         ))
-    } else if let Some(d) = options.max_hole_diameter.filter(|&d| {
-        let points: Vec<DVec3> = hole.vertices.iter().map(|&v| ctx.he.position(v)).collect();
-        loop_diameter_exceeds(&points, d)
-    }) {
-        Some(format!("diameter exceeds max_hole_diameter {d}"))
     } else {
-        None
+        options
+            .max_hole_diameter
+            .filter(|&d| {
+                let points: Vec<DVec3> = hole.vertices.iter().map(|&v| ctx.he.position(v)).collect();
+                loop_diameter_exceeds(&points, d)
+            })
+            .map(|d| format!("diameter exceeds max_hole_diameter {d}"))
     };
     if let Some(reason) = excluded {
         report.status = HoleStatus::Excluded { reason };
