@@ -58,11 +58,11 @@ fn mesh_from_arrays(
     Mesh::from_indices(positions, &triangles).map_err(|e| mesh_error(py, e.to_string()))
 }
 
+/// A mesh as numpy arrays: vertices float64 (n, 3), faces int64 (m, 3).
+type MeshArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>);
+
 /// `(vertices float64 (n,3), faces int64 (m,3))` numpy arrays of a mesh.
-fn mesh_to_arrays<'py>(
-    py: Python<'py>,
-    mesh: &Mesh,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+fn mesh_to_arrays<'py>(py: Python<'py>, mesh: &Mesh) -> PyResult<MeshArrays<'py>> {
     let n = mesh.positions.len();
     let m = mesh.triangles.len();
     let flat_v: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
