@@ -11,7 +11,9 @@
 //! 1. **Weld** vertices within [`CleanOptions::weld_tolerance`] (`0`: identical positions,
 //!    `-0.0 == 0.0`; above `0`: a spatial hash grid with cells of the tolerance's size and
 //!    a union-find over close pairs, so chains of close vertices weld into one). Each group
-//!    keeps its smallest vertex id and that vertex's position; faces are remapped.
+//!    keeps its smallest vertex id and that vertex's position; faces are remapped. With
+//!    [`CleanOptions::weld_only_joining_edges`] only vertices at the ends of edges that
+//!    become one edge are welded, so surfaces that meet at a point stay apart.
 //! 2. **Degenerate faces** (a vertex repeated) and **duplicate faces** (the same three
 //!    vertices as an earlier face, in any order or orientation) are removed; the first of
 //!    each set of duplicates stays.
@@ -61,6 +63,10 @@ pub struct CleanOptions {
     /// Weld vertices closer than this distance (`Some(0.0)`: identical positions only;
     /// `None`: no welding). Must be finite and not negative.
     pub weld_tolerance: Option<f64>,
+    /// Weld only the vertices at the ends of edges that welding makes one edge (the seams
+    /// of a file), so that welding never joins surfaces at a single point (a pinch vertex,
+    /// such as those [`CleanOptions::split_nonmanifold_vertices`] makes).
+    pub weld_only_joining_edges: bool,
     /// Remove faces that repeat a vertex (after welding).
     pub remove_degenerate_faces: bool,
     /// Remove faces with the same three vertices as an earlier face.
@@ -86,6 +92,7 @@ impl Default for CleanOptions {
     fn default() -> Self {
         CleanOptions {
             weld_tolerance: Some(0.0),
+            weld_only_joining_edges: false,
             remove_degenerate_faces: true,
             remove_duplicate_faces: true,
             resolve_illegal_edges: true,
@@ -99,9 +106,10 @@ impl Default for CleanOptions {
 }
 
 impl CleanOptions {
-    /// Only the steps that lose no data: welding of identical positions, removal of
-    /// degenerate and duplicate faces, and orientation fixing. No face is removed for
-    /// illegal edges, non-orientability or size, no vertex is dropped or split.
+    /// Only the steps that lose no data: welding of identical positions where that joins
+    /// edges, removal of degenerate and duplicate faces, and orientation fixing. No face is
+    /// removed for illegal edges, non-orientability or size, no vertex is dropped or split,
+    /// and no two surfaces are joined at a point.
     ///
     /// ```
     /// use holefill::{clean, CleanOptions, Mesh};
@@ -117,6 +125,7 @@ impl CleanOptions {
     pub fn non_destructive() -> Self {
         CleanOptions {
             weld_tolerance: Some(0.0),
+            weld_only_joining_edges: true,
             remove_degenerate_faces: true,
             remove_duplicate_faces: true,
             resolve_illegal_edges: false,
@@ -363,11 +372,14 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     // 1. Weld.
     let mut tris = mesh.triangles.clone();
     if let Some(tolerance) = options.weld_tolerance {
-        let representative = if tolerance == 0.0 {
+        let mut representative = if tolerance == 0.0 {
             weld_identical(&positions)
         } else {
             weld_within(&positions, tolerance)
         };
+        if options.weld_only_joining_edges {
+            representative = merges_joining_edges(&tris, &representative);
+        }
         report.vertices_welded = representative
             .iter()
             .enumerate()
@@ -541,6 +553,40 @@ fn repeats_vertex(t: &[u32; 3]) -> bool {
 fn triangle_area(positions: &[[f64; 3]], t: &[u32; 3]) -> f64 {
     let [a, b, c] = t.map(|v| DVec3::from_array(positions[v as usize]));
     0.5 * (b - a).cross(c - a).length()
+}
+
+/// Of the weld `representative` (of each vertex, the vertex it welds onto), only the merges
+/// that join edges: the two ends of edges that the weld makes one edge are merged (a
+/// union-find, each set keeping its smallest vertex), and no other vertex.
+fn merges_joining_edges(tris: &[[u32; 3]], representative: &[u32]) -> Vec<u32> {
+    let n = representative.len();
+    if representative.iter().enumerate().all(|(v, &r)| r as usize == v) {
+        return representative.to_vec();
+    }
+    let mut sets = DisjointSets::new(n);
+    // the first edge met with each welded pair of ends, its ends in the pair's order
+    let mut first: WordMap<(u32, u32), (u32, u32)> = WordMap::default();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (ra, rb) = (representative[a as usize], representative[b as usize]);
+            if ra == rb {
+                continue;
+            }
+            let (key, ends) = if ra < rb { ((ra, rb), (a, b)) } else { ((rb, ra), (b, a)) };
+            match first.entry(key) {
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(ends);
+                }
+                std::collections::hash_map::Entry::Occupied(e) => {
+                    let (x, y) = *e.get();
+                    sets.union(x, ends.0);
+                    sets.union(y, ends.1);
+                }
+            }
+        }
+    }
+    (0..n as u32).map(|v| sets.find(v)).collect()
 }
 
 /// For each vertex, the first vertex with the identical position (`-0.0 == 0.0`).

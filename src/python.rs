@@ -143,6 +143,7 @@ fn apply_clean_overrides(py: Python<'_>, options: &mut CleanOptions, overrides: 
         let bad = |e: PyErr| mesh_error(py, format!("invalid option {key}: {e}"));
         match key.as_str() {
             "weld_tolerance" => options.weld_tolerance = value.extract().map_err(bad)?,
+            "weld_only_joining_edges" => options.weld_only_joining_edges = value.extract().map_err(bad)?,
             "min_component_area_ratio" => options.min_component_area_ratio = value.extract().map_err(bad)?,
             "remove_degenerate_faces" => options.remove_degenerate_faces = value.extract().map_err(bad)?,
             "remove_duplicate_faces" => options.remove_duplicate_faces = value.extract().map_err(bad)?,

@@ -322,6 +322,37 @@ fn identical_positions_are_welded() {
 }
 
 #[test]
+fn non_destructive_welds_seams_but_never_joins_surfaces_at_a_point() {
+    // triangles 0 and 1 share an edge through copies of two corners (a seam); triangle 2
+    // touches triangle 0 only at a copy of corner 0 (a pinch, as splitting one leaves it)
+    let p = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
+    let m = mesh(&p, &[[0, 1, 2], [5, 4, 3], [6, 7, 8]]);
+    let (out, report) = run(&m, &CleanOptions::non_destructive());
+    assert_eq!(report.vertices_welded, 2, "the seam's two copies weld, the pinch's does not");
+    assert_eq!(out.triangles, vec![[0, 1, 2], [2, 1, 3], [6, 7, 8]]);
+    let he = HalfEdgeMesh::build(&out, NonManifoldPolicy::Reject);
+    assert!(he.is_ok(), "no pinch vertex made: {:?}", he.err());
+    // welding by position alone joins the pinch too
+    let by_position = CleanOptions {
+        weld_only_joining_edges: false,
+        ..CleanOptions::non_destructive()
+    };
+    let (out, report) = run(&m, &by_position);
+    assert_eq!(report.vertices_welded, 3);
+    assert_eq!(out.triangles[2], [0, 7, 8]);
+}
+
+#[test]
 fn near_positions_weld_within_the_tolerance() {
     let e = 1e-7;
     let p = [
@@ -626,6 +657,7 @@ proptest! {
     fn duplicate_faces_match_brute_force(m in soup(), keep_degenerate in any::<bool>()) {
         let options = CleanOptions {
             weld_tolerance: None,
+            weld_only_joining_edges: false,
             remove_degenerate_faces: !keep_degenerate,
             remove_duplicate_faces: true,
             resolve_illegal_edges: false,
@@ -656,9 +688,10 @@ proptest! {
     }
 
     #[test]
-    fn any_options_give_a_valid_mesh(m in soup(), flags in prop::array::uniform8(any::<bool>()), weld in 0usize..3) {
+    fn any_options_give_a_valid_mesh(m in soup(), flags in prop::array::uniform9(any::<bool>()), weld in 0usize..3) {
         let options = CleanOptions {
             weld_tolerance: [None, Some(0.0), Some(0.5)][weld],
+            weld_only_joining_edges: flags[8],
             remove_degenerate_faces: flags[0],
             remove_duplicate_faces: flags[1],
             resolve_illegal_edges: flags[2],

@@ -957,3 +957,33 @@ fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
         assert_eq!(detect_holes(&he).len(), report.left_open(), "{name}: no other boundary left");
     }
 }
+
+/// Filling a mesh whose pinch vertices `clean` split (their copies share a position) does
+/// not weld them back: the cleaning before the fill welds only seams, so the filled mesh is
+/// manifold.
+#[test]
+fn filling_after_clean_keeps_split_pinch_vertices_apart() {
+    // two open pyramids (square base missing) meeting at their apex
+    let mut positions = vec![[0.0, 0.0, 0.0]];
+    let mut triangles = Vec::new();
+    for side in [1.0, -1.0] {
+        let base = positions.len() as u32;
+        for (x, y) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
+            positions.push([x, y, side]);
+        }
+        for k in 0..4u32 {
+            let (a, b) = (base + k, base + (k + 1) % 4);
+            triangles.push(if side > 0.0 { [0, a, b] } else { [0, b, a] });
+        }
+    }
+    let pinched = Mesh::new(positions, triangles).unwrap();
+    let (cleaned, report) = clean(&pinched, &CleanOptions::default()).unwrap();
+    assert_eq!(report.nonmanifold_vertices_split, 1);
+    let options = FillOptions { clean_first: true, ..FillOptions::default() };
+    let (filled, report) = fill_holes(&cleaned, &options).unwrap();
+    assert_eq!(report.filled(), 2);
+    assert_eq!(report.clean.as_ref().map(|c| c.vertices_welded), Some(0));
+    let he = HalfEdgeMesh::build(&filled, NonManifoldPolicy::Reject);
+    assert!(he.is_ok(), "the filled mesh has a pinch vertex: {:?}", he.err());
+    assert!(detect_holes(&he.unwrap()).is_empty());
+}

@@ -196,13 +196,15 @@ def clean(mesh: MeshLike, *, non_destructive: bool = False, **options: Any) -> T
     ``(cleaned, report)``.
 
     Options (defaults in brackets): ``weld_tolerance`` [0.0: identical positions; None: no
-    welding], ``remove_degenerate_faces`` [True], ``remove_duplicate_faces`` [True],
+    welding], ``weld_only_joining_edges`` [False: weld every close pair; True: only the ends
+    of edges that welding makes one, so surfaces touching at a point stay apart],
+    ``remove_degenerate_faces`` [True], ``remove_duplicate_faces`` [True],
     ``resolve_illegal_edges`` [True], ``fix_orientation`` [True], ``remove_non_orientable``
     [True], ``min_component_area_ratio`` [None: keep every component],
     ``split_nonmanifold_vertices`` [True], ``remove_unreferenced_vertices`` [True].
     With ``non_destructive=True`` the defaults are the steps that lose no data (welding of
-    identical positions, removal of degenerate and duplicate faces, orientation); the
-    options still override single steps.
+    identical positions along seams, removal of degenerate and duplicate faces,
+    orientation); the options still override single steps.
     """
     vertices, faces = as_arrays(mesh)
     v, f, report = _core.clean(vertices, faces, preset="non_destructive" if non_destructive else "default",
