@@ -26,6 +26,8 @@ use crate::mesh::HalfEdgeMesh;
 pub(crate) struct Passes {
     rounds: usize,
     final_relaxations: usize,
+    /// Decline when splitting would take the patch beyond this many times its triangles.
+    max_growth: Option<usize>,
 }
 
 impl Passes {
@@ -36,6 +38,7 @@ impl Passes {
     pub(crate) const FULL: Passes = Passes {
         rounds: 5,
         final_relaxations: 3,
+        max_growth: None,
     };
     /// Enough before fairing, which moves every new vertex, when a full refinement follows
     /// it: three rounds and one sweep gave the same cut-hole Chamfer medians (within 1 %)
@@ -44,6 +47,18 @@ impl Passes {
     pub(crate) const BEFORE_FAIRING: Passes = Passes {
         rounds: 3,
         final_relaxations: 1,
+        max_growth: None,
+    };
+    /// The full refinement of a faired patch, which was refined before fairing: one that
+    /// would need more than six times its triangles at once has been stretched far beyond
+    /// the refined surface (a fairing that overshoots, as the triharmonic one can on a
+    /// coarse mesh) and is declined instead of refined. Measured: beetle's 84-edge hole,
+    /// whose triharmonic patch of 892 triangles swelled to 14,248 during refinement (29 ms)
+    /// and then folded; on the benchmark's cut holes the most was 3.2 times, on the way to
+    /// 1.9 times at the end.
+    pub(crate) const AFTER_FAIRING: Passes = Passes {
+        max_growth: Some(6),
+        ..Passes::FULL
     };
 }
 
@@ -97,6 +112,10 @@ struct Work {
     /// Pairs `(i, j)`, `i < j`, of loop vertices that the mesh already joins by an edge:
     /// the patch must not join them too.
     mesh_chords: WordSet<(u32, u32)>,
+    /// Number of live faces.
+    live_faces: usize,
+    /// Splitting stops with a refusal beyond this many live triangles.
+    max_live_faces: usize,
 }
 
 fn tri_normal(p: [DVec3; 3]) -> DVec3 {
@@ -133,6 +152,8 @@ impl Work {
             vertex_faces: vec![Vec::new(); n],
             vertex_alive: vec![true; n],
             mesh_chords: WordSet::default(),
+            live_faces: 0,
+            max_live_faces: MAX_TRIANGLES,
         };
         for t in triangles {
             if t.iter().any(|&v| v as usize >= n) || t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
@@ -169,6 +190,7 @@ impl Work {
         let f = self.tris.len() as u32;
         self.tris.push(t);
         self.face_alive.push(true);
+        self.live_faces += 1;
         for k in 0..3 {
             self.edge_face.insert((t[k], t[(k + 1) % 3]), f);
             self.vertex_faces[t[k] as usize].push(f);
@@ -178,6 +200,7 @@ impl Work {
 
     fn remove_face(&mut self, f: u32) {
         let t = self.tris[f as usize];
+        self.live_faces -= self.face_alive[f as usize] as usize;
         self.face_alive[f as usize] = false;
         for k in 0..3 {
             if self.edge_face.get(&(t[k], t[(k + 1) % 3])) == Some(&f) {
@@ -191,6 +214,7 @@ impl Work {
         self.remove_face(f);
         self.tris[f as usize] = t;
         self.face_alive[f as usize] = true;
+        self.live_faces += 1;
         for k in 0..3 {
             self.edge_face.insert((t[k], t[(k + 1) % 3]), f);
             self.vertex_faces[t[k] as usize].push(f);
@@ -462,6 +486,12 @@ impl Work {
                         "refinement: more than {MAX_TRIANGLES} triangles"
                     )));
                 }
+                if self.live_faces > self.max_live_faces {
+                    return Err(Declined::new(format!(
+                        "refinement: the patch would grow beyond {} triangles (stretched far beyond the surface it was refined on)",
+                        self.max_live_faces
+                    )));
+                }
                 self.split(a, b);
             }
         }
@@ -713,6 +743,9 @@ pub(crate) fn refine_patch_with(
     points.extend(patch.interior.iter().map(|p| DVec3::from_array(*p)));
     let mut work = Work::new(points, size, nb, &patch.triangles)?;
     work.mesh_chords = mesh_chords(mesh, hole);
+    if let Some(growth) = passes.max_growth {
+        work.max_live_faces = growth * patch.triangles.len();
+    }
     for _ in 0..passes.rounds {
         work.split_long()?;
         work.collapse_short();

@@ -1450,8 +1450,15 @@ fn shape_patch(
             }
         };
         let finished = match &refined {
-            Some(_) => crate::refine::refine_patch(ctx.he, hole, &faired, options.density)
-                .unwrap_or(faired),
+            Some(_) => {
+                match refine_patch_with(ctx.he, hole, &faired, options.density, Passes::AFTER_FAIRING) {
+                    Ok(p) => p,
+                    Err(d) => {
+                        notes.push(format!("{} patch rejected: {}", fairing.name(), d.reason));
+                        continue;
+                    }
+                }
+            }
             None => faired,
         };
         match validate_patch(ctx, hole, &finished) {
