@@ -48,6 +48,8 @@ class Profile:
     n_samples: int = 2048
     emd_samples: int = 1024
     repeats_open: int = 3
+    # untimed calls on each real scan before the timed ones (the first is recorded apart)
+    warmups_open: int = 3
     timeout_s: float = 120.0
     scaling: bool = True
     boundary_sizes: Sequence[int] = (100, 200, 500, 1000, 2000, 5000, 10000, 20000)
@@ -58,7 +60,7 @@ class Profile:
 
 FULL = Profile()
 QUICK = Profile(closed_models=("spot", "fandisk"), open_models=("woody", "stanford-bunny"), seeds=1,
-                n_samples=1024, emd_samples=512, repeats_open=1, timeout_s=60.0,
+                n_samples=1024, emd_samples=512, repeats_open=1, warmups_open=1, timeout_s=60.0,
                 boundary_sizes=(100, 300, 1000, 3000), mesh_sizes=(10_000, 100_000, 300_000),
                 scaling_cap_s=3.0, scaling_peers=2)
 
@@ -439,18 +441,23 @@ def run_accuracy(cases: List[Case], names: List[str], profile: Profile, workers:
         for name in names:
             worker = workers[ev.get_tool(name).group]
             repeats = profile.repeats_open if case.kind == "open" else 1
-            times, result = [], None
-            for _ in range(repeats):
+            warmups = profile.warmups_open if case.kind == "open" else 0
+            times, result, first = [], None, None
+            for k in range(warmups + repeats):
                 result = worker.call(name, hv, case.faces, profile.timeout_s)
                 if result["status"] != "ok":
                     break
-                times.append(result["seconds"])
+                if k == 0:
+                    first = result["seconds"]
+                if k >= warmups:
+                    times.append(result["seconds"])
             row = dict(tool=name, model=case.model, kind=case.kind, ratio=case.ratio, seed=case.seed,
                        input_faces=len(case.faces),
                        status=result["status"], error=result.get("error"), input_holes=case.info.get("holes", 1),
                        input_boundary_edges=case.info.get("boundary_edges"))
             if result["status"] == "ok":
                 row["seconds"] = float(np.median(times))
+                row["first_seconds"] = first
                 row["total_seconds"] = result["total_seconds"]
                 row["notes"] = result.get("notes") or []
                 try:
@@ -735,7 +742,7 @@ def _plots(rows: List[dict], scaling: List[dict], names: List[str], ratios: Sequ
 
 
 CASE_COLUMNS = ("tool", "model", "kind", "ratio", "seed", "input_boundary_edges", "input_faces", "status",
-                "seconds", "total_seconds", "chamfer_e3", "emd_e3", "hausdorff_e3", "normal_deviation_deg",
+                "seconds", "total_seconds", "first_seconds", "chamfer_e3", "emd_e3", "hausdorff_e3", "normal_deviation_deg",
                 "min_angle_p5", "min_angle_p50", "edge_ratio", "new_faces", "closed", "boundary_edges",
                 "faces_lost", "self_intersections_created", "nonmanifold_edges", "nonmanifold_vertices",
                 "breakage", "error")
@@ -828,7 +835,9 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         f"{profile.n_samples} area-weighted samples of the patch and of the ground truth (EMD: the first "
         f"{profile.emd_samples} of each, exact optimal transport).")
     add(f"- Real open models, as they are (welded): {', '.join(sorted({r['model'] for r in opened})) or 'none'}; "
-        f"times are the median of {profile.repeats_open} run(s).")
+        f"times are the median of {profile.repeats_open} run(s) after {profile.warmups_open} untimed call(s) on "
+        f"the same mesh (every tool alike); the first of those, in a worker that has only filled a small "
+        f"mesh before, is given apart as the first call.")
     for n in notes:
         add(f"- {n}")
     add("")
@@ -1121,7 +1130,10 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
             good = [f"{x['tool']} {_ms(x['seconds'])} ms" for x in faster if not failed(x) and not breakage(x)]
             bad = [f"{x['tool']} {_ms(x['seconds'])} ms ({', '.join((['left holes open'] if failed(x) else []) + breakage(x))})"
                    for x in faster if failed(x) or breakage(x)]
-            out.append(f"Stanford bunny (all {h.get('input_holes')} holes): holefill {_ms(h['seconds'])} ms"
+            ref = next((x for x in bunny if x["tool"] == "MeshLib fillHoleNicely"), None)
+            first = (f" (first call {_ms(h['first_seconds'])} ms; MeshLib fillHoleNicely's {_ms(ref['first_seconds'])} ms)"
+                     if ref and h.get("first_seconds") is not None and ref.get("first_seconds") is not None else "")
+            out.append(f"Stanford bunny (all {h.get('input_holes')} holes): holefill {_ms(h['seconds'])} ms{first}"
                        + (", closed, no breakage" if not failed(h) and not breakage(h) else "")
                        + f"; faster and clean: {', '.join(good) or 'none'}; faster but failing or breaking: "
                        + (", ".join(bad) or "none") + ".")
@@ -1162,8 +1174,10 @@ def _goals(rows: List[dict], scaling: List[dict], names: List[str], ratios: Sequ
             if a and b and a.get("seconds") is not None and b.get("seconds") is not None:
                 met &= a["seconds"] <= b["seconds"]
                 left = f", holefill left {a['boundary_edges']} boundary edges open" if a.get("boundary_edges") else ""
+                first = (f"; first call {_ms(a['first_seconds'])} vs {_ms(b['first_seconds'])} ms"
+                         if a.get("first_seconds") is not None and b.get("first_seconds") is not None else "")
                 parts.append(f"{m} {_ms(a['seconds'])} vs {_ms(b['seconds'])} ms "
-                             f"({_ms(b['total_seconds'])} ms with MeshLib's conversions{left})")
+                             f"({_ms(b['total_seconds'])} ms with MeshLib's conversions{left}{first})")
         if parts:
             out.append("Issues 3/5 — on the real scans the default fill is no slower than MeshLib fillHoleNicely: "
                        f"**{'met' if met else 'not met'}** ({'; '.join(parts)}).")
