@@ -186,14 +186,19 @@ fn segment_pierces_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
 
 /// Whether an edge of `loop_vertices` passes through a face of `mesh` that does not touch it.
 fn loop_pierces(mesh: &Mesh, loop_vertices: &[u32]) -> bool {
-    let n = loop_vertices.len();
-    let pos = |v: u32| DVec3::from_array(mesh.positions[v as usize]);
-    (0..n).any(|i| {
-        let (a, b) = (loop_vertices[i], loop_vertices[(i + 1) % n]);
-        mesh.triangles.iter().any(|t| {
-            !t.contains(&a) && !t.contains(&b) && segment_pierces_triangle(pos(a), pos(b), t.map(pos))
-        })
-    })
+    !faces_pierced_by_loop(mesh, loop_vertices).is_empty()
+}
+
+/// A real open model as the fill tests take it: cleaned without loss of data, beetle (with
+/// its 47 non-manifold edges) by the full cleaning.
+fn cleaned_open_model(name: &str) -> Option<Mesh> {
+    let model = shared_model(name)?;
+    let cleaning = if name == "beetle.obj" {
+        CleanOptions::default()
+    } else {
+        CleanOptions::non_destructive()
+    };
+    Some(clean(&model, &cleaning).unwrap().0)
 }
 
 /// Issue #3, acceptance point 2: on the real open models the default fill (after the
@@ -214,15 +219,9 @@ fn real_open_models_close_every_hole_they_can_without_new_intersections() {
         "suzanne.obj",
         "beetle.obj",
     ] {
-        let Some(model) = shared_model(name) else {
+        let Some(model) = cleaned_open_model(name) else {
             return;
         };
-        let cleaning = if name == "beetle.obj" {
-            CleanOptions::default()
-        } else {
-            CleanOptions::non_destructive()
-        };
-        let (model, _) = clean(&model, &cleaning).unwrap();
         let (out, report) = fill_holes(&model, &FillOptions::default()).unwrap();
         let mut open = 0;
         for h in &report.holes {
@@ -895,15 +894,9 @@ fn faces_pierced_by_loop(mesh: &Mesh, loop_vertices: &[u32]) -> Vec<u32> {
 #[test]
 fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
     for name in ["teapot.obj", "suzanne.obj", "beetle.obj"] {
-        let Some(model) = shared_model(name) else {
+        let Some(model) = cleaned_open_model(name) else {
             return;
         };
-        let cleaning = if name == "beetle.obj" {
-            CleanOptions::default()
-        } else {
-            CleanOptions::non_destructive()
-        };
-        let (model, _) = clean(&model, &cleaning).unwrap();
         let he = HalfEdgeMesh::build(&model, NonManifoldPolicy::Split).unwrap();
         let (he_component, _) = he.face_components();
         let mut component = vec![u32::MAX; model.triangles.len()];
