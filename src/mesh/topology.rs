@@ -71,8 +71,8 @@ pub(crate) fn bucket_by_key(
 
 /// The half-edges of a triangle list grouped by undirected edge, in CSR layout.
 ///
-/// Built in O(n) without hashing or comparisons: two stable counting sorts of the
-/// half-edges, by their larger endpoint and then by their smaller one. Groups
+/// Built in expected O(n) without hashing: half-edges are bucketed by their smaller
+/// endpoint (a counting sort), then each bucket is sorted stably by the larger endpoint. Groups
 /// come out ordered by `(smaller, larger)` endpoint and the half-edges of a group in
 /// increasing order, so the result is deterministic. Faces that repeat a vertex contribute
 /// no half-edges.
@@ -97,46 +97,44 @@ impl EdgeGroups {
                 reason: format!("{} faces exceed the half-edge index range", triangles.len()),
             });
         }
-        // Each half-edge as (smaller endpoint, larger endpoint, id), sorted by two stable
-        // counting sorts (least significant key first): by the larger endpoint, then by the
-        // smaller one. Ids stay increasing within an edge, as the input lists them so.
-        let mut items: Vec<[u32; 3]> = Vec::with_capacity(n_half);
-        for (f, t) in triangles.iter().enumerate() {
-            if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
-                for k in 0..3 {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    // the id below 2^31 (checked above), the direction in the top bit
-                    items.push([a.min(b), a.max(b), (3 * f + k) as u32 | ((a < b) as u32) << 31]);
+        // Each half-edge as `larger endpoint << 32 | forward << 31 | id` (the id is below
+        // 2^31, checked above), bucketed by its smaller endpoint (a counting sort, which
+        // keeps ids increasing), each bucket then sorted stably by the larger endpoint.
+        let proper = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[2] != t[0];
+        let mut bucket_start = vec![0u32; n_vertices + 1];
+        for t in triangles.iter().filter(|t| proper(t)) {
+            for k in 0..3 {
+                bucket_start[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+            }
+        }
+        for v in 0..n_vertices {
+            bucket_start[v + 1] += bucket_start[v];
+        }
+        let mut fill = bucket_start.clone();
+        let mut keyed = vec![0u64; bucket_start[n_vertices] as usize];
+        for (f, t) in triangles.iter().enumerate().filter(|(_, t)| proper(t)) {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let slot = &mut fill[a.min(b) as usize];
+                keyed[*slot as usize] = (a.max(b) as u64) << 32 | ((a < b) as u64) << 31 | (3 * f + k) as u64;
+                *slot += 1;
+            }
+        }
+        drop(fill);
+        let mut start = Vec::with_capacity(keyed.len() / 2 + 1);
+        for v in 0..n_vertices {
+            let (lo, hi) = (bucket_start[v] as usize, bucket_start[v + 1] as usize);
+            let slice = &mut keyed[lo..hi];
+            slice.sort_by_key(|k| k >> 32);
+            for i in 0..slice.len() {
+                if i == 0 || slice[i] >> 32 != slice[i - 1] >> 32 {
+                    start.push((lo + i) as u32);
                 }
             }
         }
-        let mut sorted = vec![[0u32; 3]; items.len()];
-        for key in [1, 0] {
-            let mut slot = vec![0u32; n_vertices + 1];
-            for item in &items {
-                slot[item[key] as usize + 1] += 1;
-            }
-            for v in 0..n_vertices {
-                slot[v + 1] += slot[v];
-            }
-            for item in &items {
-                let s = &mut slot[item[key] as usize];
-                sorted[*s as usize] = *item;
-                *s += 1;
-            }
-            std::mem::swap(&mut items, &mut sorted);
-        }
-        drop(sorted);
-        // cut into groups where the endpoints change
-        let mut start = Vec::with_capacity(items.len() / 2 + 1);
-        for (i, item) in items.iter().enumerate() {
-            if i == 0 || item[..2] != items[i - 1][..2] {
-                start.push(i as u32);
-            }
-        }
-        start.push(items.len() as u32);
-        let half_edges = items.iter().map(|item| item[2] & !(1 << 31)).collect();
-        let forward = items.iter().map(|item| item[2] >> 31 == 1).collect();
+        start.push(keyed.len() as u32);
+        let half_edges = keyed.iter().map(|&k| k as u32 & !(1 << 31)).collect();
+        let forward = keyed.iter().map(|&k| (k >> 31) & 1 == 1).collect();
         Ok(EdgeGroups {
             half_edges,
             forward,
