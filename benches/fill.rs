@@ -1,10 +1,12 @@
-//! Fill benchmarks: a 5,000-edge loop by cdt and auto, and every hole of the bunny (alone,
-//! and after the non-destructive cleaning, as Python's `fill_holes` runs it).
+//! Fill benchmarks: a 5,000-edge loop by cdt and auto (the fill alone: the refined and
+//! faired patch of such a loop has about 10^6 triangles, which `make bench`'s scaling
+//! series measures), and every hole of the bunny with the defaults (alone, and after the
+//! non-destructive cleaning, which `clean_first` does).
 
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use holefill::{clean, fill_holes, CleanOptions, FillMethod, FillOptions, Mesh};
+use holefill::{fill_holes, Fairing, FillMethod, FillOptions, Mesh};
 
 /// An annulus of `n` quads around a wavy 5,000-edge loop (radius 1 with a gentle ripple in
 /// z): the hole inside is one big planar-ish loop.
@@ -73,9 +75,11 @@ fn bench_fill(c: &mut Criterion) {
         let options = FillOptions {
             method,
             keep_borders: true,
+            refine: false,
+            fairing: Fairing::None,
             ..FillOptions::default()
         };
-        c.bench_function(&format!("fill 5000-edge loop ({})", method.name()), |b| {
+        c.bench_function(&format!("fill 5000-edge loop, unrefined ({})", method.name()), |b| {
             b.iter(|| fill_holes(&ring, &options).expect("fills"))
         });
     }
@@ -87,13 +91,14 @@ fn bench_fill(c: &mut Criterion) {
             c.bench_function("fill all holes of the bunny (auto)", |b| {
                 b.iter(|| fill_holes(&mesh, &options).expect("fills"))
             });
-            // what Python's fill_holes does by default: the non-destructive cleaning first
-            let cleaning = CleanOptions::non_destructive();
+            // what Python's fill_holes does by default: clean first (skipped when it would
+            // change nothing, as for the bunny)
+            let cleaning_first = FillOptions {
+                clean_first: true,
+                ..FillOptions::default()
+            };
             c.bench_function("clean and fill all holes of the bunny (auto)", |b| {
-                b.iter(|| {
-                    let (cleaned, _) = clean(&mesh, &cleaning).expect("cleans");
-                    fill_holes(&cleaned, &options).expect("fills")
-                })
+                b.iter(|| fill_holes(&mesh, &cleaning_first).expect("fills"))
             });
         }
         None => eprintln!("skipping the bunny: {} not found", bunny.display()),
