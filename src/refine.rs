@@ -380,13 +380,10 @@ impl Work {
             return Flip::Kept;
         }
         let (t1, t2) = ([a, d, c], [d, b, c]);
-        let n1 = tri_normal([pa, pd, pc]).normalize_or_zero();
-        let n2 = tri_normal([pd, pb, pc]).normalize_or_zero();
-        let old = (tri_normal([pa, pb, pc]) + tri_normal([pb, pa, pd])).normalize_or_zero();
-        if !(n1.dot(n2) > MIN_NORMAL_COS
-            && n1.dot(old) > MIN_NORMAL_COS
-            && n2.dot(old) > MIN_NORMAL_COS)
-        {
+        let n1 = tri_normal([pa, pd, pc]);
+        let n2 = tri_normal([pd, pb, pc]);
+        let old = tri_normal([pa, pb, pc]) + tri_normal([pb, pa, pd]);
+        if !(turns_little(n1, n2) && turns_little(old, n1) && turns_little(old, n2)) {
             return Flip::Kept;
         }
         self.replace_face(f1, t1);

@@ -166,8 +166,9 @@ pub struct FillOptions {
     /// Target edge length of refinement relative to the ring's mean edge length.
     pub density: f64,
     /// Clean the mesh first with [`CleanOptions::non_destructive`] (weld identical
-    /// positions, drop degenerate and duplicate faces, orient), so that the seams of a file
-    /// are not taken for holes; the result then starts with the cleaned mesh. The Python
+    /// positions along seams, drop degenerate and duplicate faces, orient), so that the
+    /// seams of a file are not taken for holes; the result then starts with the cleaned
+    /// mesh. The Python
     /// and command-line interfaces do this by default.
     pub clean_first: bool,
     /// Fill the holes whose own loop passes through the mesh ([`LOOP_PASSES_THROUGH_MESH`])
@@ -1001,6 +1002,8 @@ fn pierced_loop(
     })
 }
 
+/// Whether every face beside the loop lies in the hole's plane facing against the patch
+/// normal: the loop is the border of a flat sheet, and a patch could only cover the
 /// sheet's back.
 fn bounds_flat_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
     lp.face_normals.iter().all(|n| n.dot(normal) < -0.999)
@@ -1416,11 +1419,13 @@ fn shape_patch(
     raw: Patch,
 ) -> std::result::Result<(Patch, Shaping), Rejection> {
     let mut notes: Vec<String> = Vec::new();
+    // a patch that will be faired is refined fully after fairing, and lightly before
+    let faired_later = options.fairing != Fairing::None;
     let refined = if options.refine {
-        let passes = if options.fairing == Fairing::None {
-            Passes::FULL
-        } else {
+        let passes = if faired_later {
             Passes::BEFORE_FAIRING
+        } else {
+            Passes::FULL
         };
         match refine_patch_with(ctx.he, hole, &raw, options.density, passes) {
             Ok(p) => Some(p),
@@ -1475,11 +1480,11 @@ fn shape_patch(
         }
     }
     if let Some(p) = refined {
-        // refined before fairing with fewer passes: finished here as when it is not faired
-        let p = if options.fairing == Fairing::None {
-            p
-        } else {
+        // refined lightly for fairing: finished here as when it is not faired
+        let p = if faired_later {
             crate::refine::refine_patch(ctx.he, hole, &p, options.density).unwrap_or(p)
+        } else {
+            p
         };
         match validate_patch(ctx, hole, &p) {
             Ok(()) => {
@@ -1725,9 +1730,13 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
             Some(report) => report,
             None => {
                 let (c, report) = crate::clean::clean(mesh, &CleanOptions::non_destructive())?;
-                cleaned = c;
-                mesh = &cleaned;
-                view = View::build(mesh, false)?;
+                // the quick test is conservative (shared positions need not weld): a
+                // cleaning that changed nothing keeps the view of the input
+                if c != *mesh {
+                    cleaned = c;
+                    mesh = &cleaned;
+                    view = View::build(mesh, false)?;
+                }
                 report
             }
         });

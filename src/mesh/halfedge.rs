@@ -172,9 +172,10 @@ impl HalfEdgeMesh {
     /// Builds the half-edge structure of `mesh`; non-manifold input is handled by `policy`.
     ///
     /// Faces that repeat a vertex are skipped (counted in [`NonManifoldReport::degenerate_faces`]).
-    /// Runs in O(n): half-edges are grouped by undirected edge with counting sorts, vertex
-    /// fans are found by walking round each vertex, and the face components (found beside
-    /// the fans) are kept for [`HalfEdgeMesh::face_components`].
+    /// Runs in expected O(n): half-edges are grouped by undirected edge with a counting sort
+    /// (and a sort of each vertex's few edges), vertex fans are found by walking round each
+    /// vertex, and the face components (found beside the fans) are kept for
+    /// [`HalfEdgeMesh::face_components`].
     pub fn build(mesh: &Mesh, policy: NonManifoldPolicy) -> Result<HalfEdgeMesh> {
         mesh.validate()?;
         let n_vertices = mesh.positions.len();
