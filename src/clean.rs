@@ -360,6 +360,39 @@ pub(crate) fn unchanged_by_non_destructive(
 /// assert!(HalfEdgeMesh::build(&out, NonManifoldPolicy::Reject).is_ok());
 /// ```
 pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)> {
+    clean_with_maps(mesh, options).map(|(cleaned, report, _)| (cleaned, report))
+}
+
+/// Where each vertex and face of a cleaned mesh comes from, so that what the input
+/// carries per vertex, face or corner can follow ([`clean_with_maps`]).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct CleanMaps {
+    /// For each output vertex, the input vertex it is: the kept vertex of a welded group
+    /// (its smallest id), also for the copies that splitting a pinch vertex appends.
+    pub vertex: Vec<u32>,
+    /// For each output face, the input face it is.
+    pub face: Vec<u32>,
+    /// For each output face, whether it was flipped: its corners are then the input
+    /// face's corners 0, 2, 1.
+    pub flipped: Vec<bool>,
+}
+
+/// [`clean`], also returning the [`CleanMaps`] from the output's vertices and faces to the
+/// input's.
+///
+/// ```
+/// use holefill::{clean::clean_with_maps, CleanOptions, Mesh};
+/// // the second triangle is flipped and its shared corners duplicated
+/// let mesh = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0],
+///          [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+///     vec![[0, 1, 2], [4, 5, 3]],
+/// ).unwrap();
+/// let (_, _, maps) = clean_with_maps(&mesh, &CleanOptions::default()).unwrap();
+/// assert_eq!(maps.vertex, vec![0, 1, 2, 3]);
+/// assert_eq!((maps.face, maps.flipped), (vec![0, 1], vec![false, true]));
+/// ```
+pub fn clean_with_maps(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport, CleanMaps)> {
     options.validate()?;
     mesh.validate()?;
     let mut report = CleanReport {
@@ -393,19 +426,16 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     }
 
     // 2. Degenerate and duplicate faces.
+    let mut face_origin: Vec<u32> = (0..tris.len() as u32).collect();
     if options.remove_degenerate_faces {
         let before = tris.len();
-        tris.retain(|t| !repeats_vertex(t));
+        retain_faces(&mut tris, &mut face_origin, |_, t| !repeats_vertex(t));
         report.degenerate_faces_removed = before - tris.len();
     }
     if options.remove_duplicate_faces {
         let duplicate = duplicate_faces(positions.len(), &tris);
         let before = tris.len();
-        let mut f = 0;
-        tris.retain(|_| {
-            f += 1;
-            !duplicate[f - 1]
-        });
+        retain_faces(&mut tris, &mut face_origin, |f, _| !duplicate[f]);
         report.duplicate_faces_removed = before - tris.len();
     }
 
@@ -486,8 +516,15 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     }
 
     // 7. Split non-manifold vertices; assemble the faces that remain.
+    let mut vertex_origin: Vec<u32> = (0..positions.len() as u32).collect();
     let corner_vertex = if options.split_nonmanifold_vertices {
         let split = topo.split_fans(&mut positions, &flipped);
+        vertex_origin.resize(positions.len(), INVALID);
+        for (c, &v) in split.corner_vertex.iter().enumerate() {
+            if v != INVALID {
+                vertex_origin[v as usize] = tris[c / 3][c % 3];
+            }
+        }
         report.nonmanifold_vertices_split = split.vertices_split;
         report.vertices_added_by_split = split.vertices_added;
         Some(split.corner_vertex)
@@ -495,10 +532,13 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
         None
     };
     let mut out_tris = Vec::with_capacity(tris.len());
+    let mut maps = CleanMaps::default();
     for (f, t) in tris.iter().enumerate() {
         if !topo.alive[f] {
             continue;
         }
+        maps.face.push(face_origin[f]);
+        maps.flipped.push(flipped[f]);
         let mut t = match &corner_vertex {
             Some(cv) if topo.proper(f) => [cv[3 * f], cv[3 * f + 1], cv[3 * f + 2]],
             _ => *t,
@@ -520,14 +560,17 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
         }
         let mut kept = 0u32;
         let mut compact = Vec::with_capacity(positions.len());
+        let mut compact_origin = Vec::with_capacity(positions.len());
         for (v, id) in new_id.iter_mut().enumerate() {
             if *id != INVALID {
                 *id = kept;
                 kept += 1;
                 compact.push(positions[v]);
+                compact_origin.push(vertex_origin[v]);
             }
         }
         report.unreferenced_vertices_removed = positions.len() - compact.len();
+        vertex_origin = compact_origin;
         positions = compact;
         for t in &mut out_tris {
             for v in t.iter_mut() {
@@ -543,7 +586,22 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     }
     report.output_vertices = positions.len();
     report.output_faces = out_tris.len();
-    Ok((Mesh::new(positions, out_tris)?, report))
+    maps.vertex = vertex_origin;
+    Ok((Mesh::new(positions, out_tris)?, report, maps))
+}
+
+/// Keeps the faces `keep(index, face)` accepts, and their input ids in `origin`.
+fn retain_faces(tris: &mut Vec<[u32; 3]>, origin: &mut Vec<u32>, keep: impl Fn(usize, &[u32; 3]) -> bool) {
+    let mut kept = 0;
+    for f in 0..tris.len() {
+        if keep(f, &tris[f]) {
+            tris[kept] = tris[f];
+            origin[kept] = origin[f];
+            kept += 1;
+        }
+    }
+    tris.truncate(kept);
+    origin.truncate(kept);
 }
 
 fn repeats_vertex(t: &[u32; 3]) -> bool {

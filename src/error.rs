@@ -22,6 +22,9 @@ pub enum Error {
     /// An option has a value outside its range.
     #[error("invalid option {name}: {reason}")]
     InvalidOption { name: &'static str, reason: String },
+    /// Attributes that cannot be carried or given to new vertices.
+    #[error("attributes: {0}")]
+    Attributes(String),
 }
 
 /// `Result` with [`Error`].

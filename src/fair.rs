@@ -156,7 +156,7 @@ fn corner_areas(p: [DVec3; 3]) -> [f64; 3] {
 
 /// Symmetric edge weights `(i, j, w)` with `i < j`, merged and sorted, of the cotangent
 /// Laplacian `w_ij = (cot α + cot β) / 2`; clamped as the module describes when `clamp`.
-fn cotangent_edges(points: &[DVec3], triangles: &[[u32; 3]], clamp: bool) -> Vec<(u32, u32, f64)> {
+pub(crate) fn cotangent_edges(points: &[DVec3], triangles: &[[u32; 3]], clamp: bool) -> Vec<(u32, u32, f64)> {
     let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(3 * triangles.len());
     for t in triangles {
         let p = t.map(|v| points[v as usize]);

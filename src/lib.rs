@@ -8,6 +8,7 @@
 // loops that index several arrays at once read better with the index
 #![allow(clippy::needless_range_loop)]
 
+pub mod attributes;
 pub mod clean;
 pub mod error;
 pub mod fair;
@@ -21,7 +22,7 @@ pub mod refine;
 #[cfg(feature = "python")]
 mod python;
 
-pub use clean::{clean, CleanOptions, CleanReport};
+pub use clean::{clean, clean_with_maps, CleanMaps, CleanOptions, CleanReport};
 pub use error::{Error, Result};
 pub use fair::{fair_patch, inflate_patch, Fairing};
 pub use fill::{Declined, FillMethod, Patch};

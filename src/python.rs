@@ -2,7 +2,7 @@
 //! and the Rust core. The friendly API lives in `python/holefill_rs/`; the stub
 //! `_core.pyi` documents this module's view.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyType};
 
@@ -158,6 +158,20 @@ fn apply_clean_overrides(py: Python<'_>, options: &mut CleanOptions, overrides: 
     Ok(())
 }
 
+/// The `CleanOptions` of a preset (`"default"` or `"non_destructive"`) with `options`
+/// overriding single steps.
+fn clean_options(py: Python<'_>, preset: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<CleanOptions> {
+    let mut opts = match preset {
+        "default" => CleanOptions::default(),
+        "non_destructive" => CleanOptions::non_destructive(),
+        other => return Err(mesh_error(py, format!("unknown clean preset '{other}' (default, non_destructive)"))),
+    };
+    if let Some(overrides) = options {
+        apply_clean_overrides(py, &mut opts, overrides)?;
+    }
+    Ok(opts)
+}
+
 /// Cleans a mesh; returns `(vertices, faces, report)`. `preset` is `"default"` (every
 /// step but small-component removal) or `"non_destructive"`; `options` overrides single
 /// steps by their `CleanOptions` field names.
@@ -171,18 +185,47 @@ fn clean<'py>(
     preset: &str,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, Bound<'py, PyDict>)> {
-    let mut opts = match preset {
-        "default" => CleanOptions::default(),
-        "non_destructive" => CleanOptions::non_destructive(),
-        other => return Err(mesh_error(py, format!("unknown clean preset '{other}' (default, non_destructive)"))),
-    };
-    if let Some(overrides) = options {
-        apply_clean_overrides(py, &mut opts, overrides)?;
-    }
+    let opts = clean_options(py, preset, options)?;
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let (cleaned, report) = run(py, move || crate::clean(&mesh, &opts))?;
     let (v, f) = mesh_to_arrays(py, &cleaned)?;
     Ok((v, f, clean_report_dict(py, &report)?))
+}
+
+/// The output of [`clean_maps`]: vertices, faces, report, vertex map, face map, flipped.
+type CleanedWithMaps<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<i64>>,
+    Bound<'py, PyDict>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
+/// [`clean`] that also returns where each output element comes from
+/// (`crate::clean_with_maps`): `(vertices, faces, report, vertex_map int64 (n,), face_map
+/// int64 (m,), flipped bool (m,))`.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, *, preset="default", options=None))]
+fn clean_maps<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    preset: &str,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<CleanedWithMaps<'py>> {
+    let opts = clean_options(py, preset, options)?;
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    let (cleaned, report, maps) = run(py, move || crate::clean_with_maps(&mesh, &opts))?;
+    let (v, f) = mesh_to_arrays(py, &cleaned)?;
+    Ok((
+        v,
+        f,
+        clean_report_dict(py, &report)?,
+        PyArray1::from_iter(py, maps.vertex.iter().map(|&i| i as i64)),
+        PyArray1::from_iter(py, maps.face.iter().map(|&i| i as i64)),
+        PyArray1::from_vec(py, maps.flipped),
+    ))
 }
 
 /// Fills holes; returns `(vertices, faces, report_json)`. The first vertices and faces of
@@ -395,6 +438,57 @@ fn voronoi_areas<'py>(
     Ok(PyArray1::from_vec(py, areas))
 }
 
+/// The harmonic extension of `values` `float64 (n, k)` from the vertices where `fixed`
+/// `bool (n,)` is true to the others (`crate::attributes::harmonic_interpolation`).
+#[pyfunction]
+fn harmonic_interpolation<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    fixed: PyReadonlyArray1<'py, bool>,
+    values: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    let fixed: Vec<bool> = fixed.as_array().iter().copied().collect();
+    let shape = values.shape();
+    let (rows, channels) = (shape[0], shape[1]);
+    let flat: Vec<f64> = values.as_array().iter().copied().collect();
+    let out = run(py, move || crate::attributes::harmonic_interpolation(&mesh, &fixed, &flat, channels))?;
+    PyArray1::from_vec(py, out).reshape([rows, channels])
+}
+
+/// Unit area-weighted vertex normals `float64 (n, 3)` (`crate::attributes::area_weighted_normals`).
+#[pyfunction]
+fn vertex_normals<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    let normals = run(py, move || Ok(crate::attributes::area_weighted_normals(&mesh)))?;
+    let n = normals.len();
+    PyArray1::from_vec(py, normals.into_iter().flatten().collect()).reshape([n, 3])
+}
+
+/// The patches among the faces after the first `original_faces` and the original corners
+/// along their loops (`crate::attributes::patch_borders`): `(face_patch int64 (m - original_faces,),
+/// border int64 (k, 3))` with rows `(patch, vertex, corner)`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn patch_borders<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    original_vertices: usize,
+    original_faces: usize,
+) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<i64>>)> {
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    let borders = run(py, move || crate::attributes::patch_borders(&mesh, original_vertices, original_faces))?;
+    let face_patch = PyArray1::from_iter(py, borders.face_patch.iter().map(|&p| p as i64));
+    let flat: Vec<i64> = borders.border.iter().flat_map(|&(p, v, c)| [p as i64, v as i64, c as i64]).collect();
+    Ok((face_patch, index_array(py, flat, 3)?))
+}
+
 /// The compiled core of holefill.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -402,6 +496,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(detect_holes, m)?)?;
     m.add_function(wrap_pyfunction!(clean, m)?)?;
+    m.add_function(wrap_pyfunction!(clean_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(harmonic_interpolation, m)?)?;
+    m.add_function(wrap_pyfunction!(vertex_normals, m)?)?;
+    m.add_function(wrap_pyfunction!(patch_borders, m)?)?;
     m.add_function(wrap_pyfunction!(fill_holes, m)?)?;
     m.add_function(wrap_pyfunction!(laplacian_triplets, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi_areas, m)?)?;
