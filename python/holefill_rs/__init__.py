@@ -22,11 +22,15 @@ from .api import (
     laplacian,
     mass_matrix,
 )
+from .attributes import Attributes
+from .carry import AttributeReport
 from .errors import MeshError
 from .io import load_mesh, save_mesh
 
 __all__ = [
     "__version__",
+    "AttributeReport",
+    "Attributes",
     "CleanReport",
     "FAIRINGS",
     "FILL_METHODS",

@@ -31,6 +31,19 @@ def clean(
     ``"non_destructive"``; ``options`` overrides single steps by the field names of the Rust
     ``CleanOptions``. The report has the fields of ``holefill_rs.CleanReport``."""
 
+def clean_maps(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    *,
+    preset: str = "default",
+    options: Optional[Dict[str, Any]] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], Dict[str, int], npt.NDArray[np.int64],
+           npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
+    """:func:`clean`, also returning where each output element comes from: ``(vertices,
+    faces, report, vertex_map, face_map, flipped)``; output vertex ``i`` is input vertex
+    ``vertex_map[i]`` (a welded group's kept vertex, also for pinch-split copies), output
+    face ``j`` is input face ``face_map[j]``, with its corners 0, 2, 1 where ``flipped[j]``."""
+
 def fill_holes(
     vertices: npt.NDArray[np.float64],
     faces: npt.NDArray[np.int64],
@@ -65,6 +78,28 @@ def laplacian_triplets(
 def voronoi_areas(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
     """Mixed Voronoi area of each vertex (``(n,)`` float64), summing to the surface area;
     the diagonal of ``holefill_rs.mass_matrix``."""
+
+def harmonic_interpolation(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    fixed: npt.NDArray[np.bool_],
+    values: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]:
+    """``values`` ``(n, k)`` kept bit for bit where ``fixed`` ``(n,)`` is true and replaced
+    elsewhere by the harmonic extension of the fixed ones (clamped cotangent Laplacian: a
+    convex combination of them). A free vertex without a path to a fixed one, or a
+    non-finite fixed value next to a free vertex, raises ``MeshError``."""
+
+def vertex_normals(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+    """Unit area-weighted vertex normals ``(n, 3)``; zero where a vertex has no face area."""
+
+def patch_borders(
+    vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64], original_vertices: int, original_faces: int
+) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The patches among the faces after the first ``original_faces``: ``(face_patch (m -
+    original_faces,), border (k, 3))``; appended faces joined across edges are one patch,
+    and each border row ``(patch, vertex, corner)`` names an original face corner
+    (``3 * face + k``) at an end of one of the patch's loop edges."""
 
 def self_intersections(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> int:
     """Number of face pairs that intersect other than along shared vertices or edges."""

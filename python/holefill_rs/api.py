@@ -9,7 +9,9 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from . import _core, carry
+from .attributes import Attributes
+from .carry import AttributeReport
 from .errors import MeshError
 
 try:  # trimesh is a dependency, but the arrays-only path must not need it at import time
@@ -60,6 +62,93 @@ def like(template: MeshLike, vertices: np.ndarray, faces: np.ndarray) -> MeshLik
     if trimesh is not None and isinstance(template, trimesh.Trimesh):
         return trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
     return vertices, faces
+
+
+def _is_trimesh(mesh) -> bool:
+    return trimesh is not None and isinstance(mesh, trimesh.Trimesh)
+
+
+def _trimesh_attributes(mesh: "trimesh.Trimesh") -> Attributes:
+    """What a ``trimesh.Trimesh`` carries: vertex or face colours of its ``ColorVisuals``,
+    or the texture coordinates of its ``TextureVisuals`` (per vertex in trimesh, taken as
+    per-corner ones, so that welding its seams loses none)."""
+    attributes = Attributes()
+    visual = mesh.visual
+    kind = getattr(visual, "kind", None)
+    if kind == "vertex":
+        attributes.vertex["color"] = np.asarray(visual.vertex_colors)
+    elif kind == "face":
+        attributes.face["color"] = np.asarray(visual.face_colors)
+    elif kind == "texture" and getattr(visual, "uv", None) is not None and len(visual.uv) == len(mesh.vertices):
+        attributes.texcoords = np.asarray(visual.uv, dtype=np.float64)
+        attributes.face_texcoords = np.asarray(mesh.faces, dtype=np.int64)
+    return attributes
+
+
+def _split_attributes(mesh, attributes: Optional[Attributes]):
+    """``(mesh without attributes, attributes or None)``: the attributes of a
+    ``(vertices, faces, attributes)`` triple, of a ``trimesh.Trimesh``'s visuals, or the
+    ``attributes`` keyword (which wins)."""
+    if isinstance(mesh, (tuple, list)) and len(mesh) == 3:
+        if attributes is None:
+            attributes = mesh[2]
+        mesh = (mesh[0], mesh[1])
+    elif _is_trimesh(mesh) and attributes is None:
+        attributes = _trimesh_attributes(mesh)
+    if attributes is not None and not isinstance(attributes, Attributes):
+        raise MeshError(f"attributes must be a holefill_rs.Attributes, got {type(attributes).__name__}")
+    if attributes is not None and attributes.is_empty() and _is_trimesh(mesh):
+        attributes = None
+    return mesh, attributes
+
+
+def _texture_split(vertices: np.ndarray, faces: np.ndarray, attributes: Attributes):
+    """``(vertices, faces, uv)`` with a vertex per pair of vertex and texture coordinate
+    (trimesh keeps texture coordinates per vertex): the pairs ordered by their texture
+    coordinate, so a mesh whose coordinates were its vertices (a trimesh's) gets its
+    vertices back in order; a corner without coordinates takes one of its vertex's, a new
+    vertex without any gets NaN. Vertices no face uses are left out."""
+    n = len(vertices)
+    corners = np.asarray(attributes.face_texcoords, dtype=np.int64).copy()
+    texcoords = np.asarray(attributes.texcoords, dtype=np.float64)
+    missing = corners < 0
+    if np.any(missing):
+        any_of_vertex = np.full(n, -1, dtype=np.int64)
+        have = ~missing
+        any_of_vertex[faces[have][::-1]] = corners[have][::-1]
+        corners[missing] = any_of_vertex[faces[missing]]
+    rank = np.where(corners >= 0, corners, len(texcoords) + faces)
+    unique, inverse = np.unique(rank * n + faces, return_inverse=True)
+    vertex, coordinate = unique % n, unique // n
+    uv = np.full((len(unique), 2), np.nan)
+    known = coordinate < len(texcoords)
+    uv[known] = texcoords[coordinate[known]]
+    return vertices[vertex], inverse.reshape(faces.shape).astype(np.int64), uv
+
+
+def _with_attributes(template, vertices: np.ndarray, faces: np.ndarray, attributes: Optional[Attributes]):
+    """The result of a command in the form of its input ``template``: a ``trimesh.Trimesh``
+    with the carried colours or texture coordinates, a ``(vertices, faces, attributes)``
+    triple when the input had attributes, else a ``(vertices, faces)`` pair."""
+    if not _is_trimesh(template):
+        return (vertices, faces) if attributes is None else (vertices, faces, attributes)
+    if attributes is None:
+        return like(template, vertices, faces)
+    if attributes.texcoords is not None:
+        vertices, faces, uv = _texture_split(vertices, faces, attributes)
+        visual = trimesh.visual.TextureVisuals(uv=uv, material=getattr(template.visual, "material", None))
+        return trimesh.Trimesh(vertices=vertices, faces=faces, visual=visual, process=False)
+    colors = {}
+    if "color" in attributes.vertex:
+        colors["vertex_colors"] = attributes.vertex["color"]
+    elif "color" in attributes.face:
+        colors["face_colors"] = attributes.face["color"]
+    return trimesh.Trimesh(vertices=vertices, faces=faces, process=False, **colors)
+
+
+def _merged(first: AttributeReport, then: AttributeReport) -> AttributeReport:
+    """One report for two stages: what the first kept, what the second added, what both lost."""
+    return AttributeReport(carried=first.carried, interpolated=then.interpolated, dropped=first.dropped + then.dropped)
 
 
 @dataclass
@@ -172,6 +261,7 @@ class CleanReport:
     nonmanifold_vertices_split: int = 0
     vertices_added_by_split: int = 0
     unreferenced_vertices_removed: int = 0
+    attributes: Optional[AttributeReport] = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready dictionary."""
@@ -191,7 +281,8 @@ def detect_holes(mesh: MeshLike) -> HoleReport:
                       vertices=len(vertices), faces=len(faces))
 
 
-def clean(mesh: MeshLike, *, non_destructive: bool = False, **options: Any) -> Tuple[MeshLike, CleanReport]:
+def clean(mesh: MeshLike, *, non_destructive: bool = False, attributes: Optional[Attributes] = None,
+          **options: Any) -> Tuple[MeshLike, CleanReport]:
     """Cleans ``mesh`` (the water-tight pipeline's pre-processing) and returns
     ``(cleaned, report)``.
 
@@ -205,11 +296,23 @@ def clean(mesh: MeshLike, *, non_destructive: bool = False, **options: Any) -> T
     With ``non_destructive=True`` the defaults are the steps that lose no data (welding of
     identical positions along seams, removal of degenerate and duplicate faces,
     orientation); the options still override single steps.
+
+    Attributes (a ``(vertices, faces, attributes)`` triple, ``attributes=``, or a
+    ``trimesh.Trimesh``'s colours or texture coordinates) follow the vertices and faces:
+    each output vertex, face and corner keeps the values of the input one it comes from
+    (see :mod:`holefill_rs.carry`); the report's ``attributes`` says what was kept.
     """
+    mesh, attrs = _split_attributes(mesh, attributes)
     vertices, faces = as_arrays(mesh)
-    v, f, report = _core.clean(vertices, faces, preset="non_destructive" if non_destructive else "default",
-                               options=options)
-    return like(mesh, v, f), CleanReport(**report)
+    preset = "non_destructive" if non_destructive else "default"
+    if attrs is None or attrs.is_empty():
+        v, f, report = _core.clean(vertices, faces, preset=preset, options=options)
+        attr_report = None if attrs is None else AttributeReport()
+        return _with_attributes(mesh, v, f, attrs), CleanReport(**report, attributes=attr_report)
+    attrs.check(len(vertices), len(faces))
+    v, f, report, vertex_map, face_map, flipped = _core.clean_maps(vertices, faces, preset=preset, options=options)
+    attrs, attr_report = carry.after_clean(attrs, faces, f, vertex_map, face_map, flipped)
+    return _with_attributes(mesh, v, f, attrs), CleanReport(**report, attributes=attr_report)
 
 
 FILL_METHODS = ("auto", "cdt", "split", "afm", "eafm", "minweight")
@@ -263,6 +366,7 @@ class FillReport:
     left_open: int
     excluded: int
     clean: Optional[CleanReport] = None
+    attributes: Optional[AttributeReport] = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready dictionary."""
@@ -285,6 +389,7 @@ def fill_holes(
     refine: bool = True,
     density: float = 1.0,
     fill_pierced_loops: bool = False,
+    attributes: Optional[Attributes] = None,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -315,23 +420,49 @@ def fill_holes(
     is left open by default. With ``fill_pierced_loops`` it is filled too, its patch
     crossing only the other parts that the loop passes through and the faces of its own
     part that it passes through; the hole's ``crossing`` says so.
+
+    Attributes (a ``(vertices, faces, attributes)`` triple, ``attributes=``, or a
+    ``trimesh.Trimesh``'s colours or texture coordinates) come back with the result: the
+    original vertices keep theirs bit for bit, new vertices get harmonically interpolated
+    colours and scalars, normals from the new faces and texture coordinates inside the
+    chart of their loop (see :mod:`holefill_rs.carry`); the report's ``attributes`` says
+    what was carried, interpolated and dropped. A textured ``trimesh.Trimesh`` comes back
+    with its vertices split along the texture seams again, as trimesh keeps them.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
     if fair not in FAIRINGS:
         raise MeshError(f"unknown fairing '{fair}' (choose from {', '.join(FAIRINGS)})")
+    mesh, attrs = _split_attributes(mesh, attributes)
     vertices, faces = as_arrays(mesh)
+    clean_report, clean_attr_report = None, None
+    carrying = attrs is not None and not attrs.is_empty()
+    if carrying:
+        attrs.check(len(vertices), len(faces))
+        if clean_first:
+            # the fill's own non-destructive cleaning, run here for its maps
+            faces_in = faces
+            vertices, faces, raw_clean, vertex_map, face_map, flipped = _core.clean_maps(
+                vertices, faces, preset="non_destructive")
+            attrs, clean_attr_report = carry.after_clean(attrs, faces_in, faces, vertex_map, face_map, flipped)
+            clean_report = CleanReport(**raw_clean)
     v, f, raw = _core.fill_holes(
         vertices, faces, method=method, max_hole_edges=max_hole_edges, max_hole_diameter=max_hole_diameter,
         keep_borders=keep_borders, holes=None if holes is None else [int(i) for i in holes], threads=threads,
-        fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first),
+        fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first) and not carrying,
         fill_pierced_loops=bool(fill_pierced_loops),
     )
     data = json.loads(raw)
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])
-    return like(mesh, v, f), FillReport(**data)
+    if not carrying:
+        data["attributes"] = None if attrs is None else AttributeReport()
+        return _with_attributes(mesh, v, f, attrs), FillReport(**data)
+    data["clean"] = clean_report
+    attrs, attr_report = carry.after_fill(attrs, v, f, len(vertices), len(faces))
+    data["attributes"] = attr_report if clean_attr_report is None else _merged(clean_attr_report, attr_report)
+    return _with_attributes(mesh, v, f, attrs), FillReport(**data)
 
 
 def _scipy_sparse():

@@ -8,6 +8,7 @@ atomically (temporary file, then rename).
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import os
 import sys
@@ -97,6 +98,35 @@ def _check_output_path(path: str) -> None:
         raise MeshError(f"cannot write '{path}': directory '{parent}' does not exist")
 
 
+def _load_with_attributes(io, path):
+    """The mesh at ``path`` as ``(vertices, faces, attributes)`` where the reader reads
+    attributes (colours, normals, texture coordinates, scalars), else ``(vertices, faces)``."""
+    if "attributes" in inspect.signature(io.load_mesh).parameters:
+        return io.load_mesh(path, attributes=True)
+    return io.load_mesh(path)
+
+
+def _save_with_attributes(io, path, mesh) -> None:
+    """Writes ``(vertices, faces[, attributes])`` to ``path``, the attributes where the
+    writer writes them."""
+    if len(mesh) == 3 and "attributes" in inspect.signature(io.save_mesh).parameters:
+        io.save_mesh(path, mesh[0], mesh[1], attributes=mesh[2])
+    else:
+        io.save_mesh(path, mesh[0], mesh[1])
+
+
+def _tell_attributes(console: "Console", report) -> None:
+    """What the attributes' report says: what was carried on -v, what was lost always."""
+    if report is None:
+        return
+    if report.carried:
+        console.debug(f"  attributes kept: {', '.join(report.carried)}")
+    if report.interpolated:
+        console.debug(f"  attributes of new vertices: {', '.join(report.interpolated)}")
+    for line in report.dropped:
+        console.info(f"  attributes: {line}")
+
+
 def _hole_table(report) -> str:
     lines = [
         f"{'#':>4} {'edges':>7} {'perimeter':>11} {'area':>11} {'planarity':>10} {'simple':>7} "
@@ -152,11 +182,11 @@ def cmd_clean(args, console: Console) -> int:
         "split_nonmanifold_vertices": not args.keep_nonmanifold_vertices,
     }
     with console.stage("reading", 1, 3):
-        mesh = io.load_mesh(args.input)
+        mesh = _load_with_attributes(io, args.input)
     with console.stage("cleaning", 2, 3):
-        (vertices, faces), report = api.clean(mesh, **options)
+        cleaned, report = api.clean(mesh, **options)
     with console.stage("writing", 3, 3):
-        io.save_mesh(args.output, vertices, faces)
+        _save_with_attributes(io, args.output, cleaned)
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), "clean": report.to_dict()})
     r = report
@@ -166,6 +196,7 @@ def cmd_clean(args, console: Console) -> int:
         f"degenerate/duplicate, {r.faces_removed_for_illegal_edges} for illegal edges, "
         f"{r.faces_removed_small_components} in {r.components_removed} small component(s); wrote {args.output}"
     )
+    _tell_attributes(console, r.attributes)
     return 0
 
 
@@ -175,15 +206,15 @@ def cmd_fill(args, console: Console) -> int:
 
     _check_output_path(args.output)
     with console.stage("reading", 1, 3):
-        mesh = io.load_mesh(args.input)
+        mesh = _load_with_attributes(io, args.input)
     with console.stage("filling holes", 2, 3):
-        (vertices, faces), report = api.fill_holes(
+        filled, report = api.fill_holes(
             mesh, args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
             keep_borders=args.keep_borders, holes=args.holes, threads=args.threads, clean_first=not args.no_clean,
             fair=args.fair, refine=args.refine, density=args.density, fill_pierced_loops=args.fill_pierced,
         )
     with console.stage("writing", 3, 3):
-        io.save_mesh(args.output, vertices, faces)
+        _save_with_attributes(io, args.output, filled)
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
     console.info(
@@ -197,6 +228,7 @@ def cmd_fill(args, console: Console) -> int:
                 console.info(f"  hole {h.index}: {h.shape_note}")
         else:
             console.info(f"  hole {h.index} ({h.boundary_edges} edges) {h.status.replace('_', ' ')}: {h.reason}")
+    _tell_attributes(console, report.attributes)
     return EXIT_HOLES_LEFT_OPEN if args.strict and report.left_open else 0
 
 
