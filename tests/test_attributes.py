@@ -252,3 +252,34 @@ def test_shared_obj_keeps_texture_coordinates_through_fill():
     assert np.any(charted)
     assert np.all((new_uv[charted] >= -1e-12) & (new_uv[charted] <= 1 + 1e-12))
     assert bool(dropped) == (not np.all(charted))
+
+
+def test_cli_fill_and_clean_pass_attributes_from_reader_to_writer(tmp_path, monkeypatch):
+    """The commands hand what ``load_mesh(path, attributes=True)`` reads to the writer
+    (``save_mesh(..., attributes=...)``); here a reader and writer with that signature
+    stand in for the file formats."""
+    from holefill_rs import cli, io
+
+    v, f = sphere_with_holes([(0, 1, 1)], radius=0.25)
+    colours = np.rint(255 * linear_colour(v)).astype(np.uint8)
+    written = {}
+
+    def load_mesh(path, attributes=False):
+        return (v, f, Attributes(vertex={"color": colours})) if attributes else (v, f)
+
+    def save_mesh(path, vertices, faces=None, *, ascii=False, attributes=None):
+        written[str(path)] = (vertices, faces, attributes)
+
+    monkeypatch.setattr(io, "load_mesh", load_mesh)
+    monkeypatch.setattr(io, "save_mesh", save_mesh)
+    out, report = tmp_path / "out.ply", tmp_path / "fill.json"
+    assert cli.main(["fill", "in.ply", "-o", str(out), "--report", str(report), "-q"]) == 0
+    vertices, faces, attrs = written[str(out)]
+    assert same_bits(attrs.vertex["color"][: len(v)], colours) and len(attrs.vertex["color"]) == len(vertices) > len(v)
+    import json
+
+    data = json.loads(report.read_text())
+    assert data["attributes"]["interpolated"] == ["vertex color (harmonic)"]
+    cleaned = tmp_path / "clean.ply"
+    assert cli.main(["clean", "in.ply", "-o", str(cleaned), "-q"]) == 0
+    assert same_bits(written[str(cleaned)][2].vertex["color"], colours)

@@ -435,21 +435,13 @@ def fill_holes(
         raise MeshError(f"unknown fairing '{fair}' (choose from {', '.join(FAIRINGS)})")
     mesh, attrs = _split_attributes(mesh, attributes)
     vertices, faces = as_arrays(mesh)
-    clean_report, clean_attr_report = None, None
     carrying = attrs is not None and not attrs.is_empty()
     if carrying:
         attrs.check(len(vertices), len(faces))
-        if clean_first:
-            # the fill's own non-destructive cleaning, run here for its maps
-            faces_in = faces
-            vertices, faces, raw_clean, vertex_map, face_map, flipped = _core.clean_maps(
-                vertices, faces, preset="non_destructive")
-            attrs, clean_attr_report = carry.after_clean(attrs, faces_in, faces, vertex_map, face_map, flipped)
-            clean_report = CleanReport(**raw_clean)
     v, f, raw = _core.fill_holes(
         vertices, faces, method=method, max_hole_edges=max_hole_edges, max_hole_diameter=max_hole_diameter,
         keep_borders=keep_borders, holes=None if holes is None else [int(i) for i in holes], threads=threads,
-        fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first) and not carrying,
+        fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first),
         fill_pierced_loops=bool(fill_pierced_loops),
     )
     data = json.loads(raw)
@@ -459,10 +451,22 @@ def fill_holes(
     if not carrying:
         data["attributes"] = None if attrs is None else AttributeReport()
         return _with_attributes(mesh, v, f, attrs), FillReport(**data)
-    data["clean"] = clean_report
-    attrs, attr_report = carry.after_fill(attrs, v, f, len(vertices), len(faces))
+    clean_attr_report = None
+    if data["clean"] is not None and _changes_the_mesh(data["clean"]):
+        # the fill's non-destructive cleaning once more, for its maps (it is deterministic)
+        _, cleaned_faces, _, vertex_map, face_map, flipped = _core.clean_maps(vertices, faces, preset="non_destructive")
+        attrs, clean_attr_report = carry.after_clean(attrs, faces, cleaned_faces, vertex_map, face_map, flipped)
+    attrs, attr_report = carry.after_fill(attrs, v, f, data["input_vertices"], data["input_faces"])
     data["attributes"] = attr_report if clean_attr_report is None else _merged(clean_attr_report, attr_report)
     return _with_attributes(mesh, v, f, attrs), FillReport(**data)
+
+
+def _changes_the_mesh(report: CleanReport) -> bool:
+    """Whether the cleaning of ``report`` changed any vertex or face."""
+    return any((report.vertices_welded, report.degenerate_faces_removed, report.duplicate_faces_removed,
+                report.faces_flipped, report.faces_removed_for_illegal_edges, report.faces_removed_non_orientable,
+                report.faces_removed_small_components, report.vertices_added_by_split,
+                report.unreferenced_vertices_removed))
 
 
 def _scipy_sparse():

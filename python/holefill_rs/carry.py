@@ -15,6 +15,10 @@ Original vertices and faces keep their values bit for bit. New vertices get:
   otherwise none (NaN per vertex, -1 per corner) and an entry in the report.
 
 New faces get the mean of the values of the faces along their loop.
+
+A command chains the stages it runs: :func:`after_clean` with the maps of
+``_core.clean_maps``, then :func:`after_fill` with the counts of the mesh it filled
+(``api.fill_holes`` does both; a repair that cleans, fills and refills does the same).
 """
 
 from __future__ import annotations
@@ -78,8 +82,11 @@ def after_clean(attributes: Attributes, faces_in: np.ndarray, faces_out: np.ndar
     corner_source = np.take_along_axis(faces_in[face_map], order, axis=1)
     out = Attributes(source_names=dict(attributes.source_names))
     for name, values in attributes.vertex.items():
+        values = np.asarray(values)
         kept = values[vertex_map]
-        differ = _rows_differ(values, corner_source.ravel(), vertex_map[faces_out.ravel()])
+        # only corners whose input vertex was welded onto another can disagree with it
+        moved = np.flatnonzero(corner_source.ravel() != vertex_map[faces_out.ravel()])
+        differ = moved[_rows_differ(values, corner_source.ravel()[moved], vertex_map[faces_out.ravel()[moved]])]
         joined = len(np.unique(faces_out.ravel()[differ]))
         if joined and name == UV and attributes.texcoords is None:
             out.texcoords = np.asarray(values, dtype=np.float64)
@@ -92,7 +99,7 @@ def after_clean(attributes: Attributes, faces_in: np.ndarray, faces_out: np.ndar
             report.dropped.append(f"vertex {name}: {joined} welded vertex(es) had different values; "
                                   "the kept vertex's are used")
     for name, values in attributes.face.items():
-        out.face[name] = values[face_map]
+        out.face[name] = np.asarray(values)[face_map]
         report.carried.append(f"face {name}")
     if attributes.texcoords is not None:
         out.texcoords = attributes.texcoords
