@@ -81,12 +81,13 @@ def after_clean(attributes: Attributes, faces_in: np.ndarray, faces_out: np.ndar
     # for every output corner, the input vertex it was
     corner_source = np.take_along_axis(faces_in[face_map], order, axis=1)
     out = Attributes(source_names=dict(attributes.source_names))
+    # only corners whose input vertex was welded onto another can disagree with it
+    source, kept_vertex = corner_source.ravel(), vertex_map[faces_out.ravel()]
+    moved = np.flatnonzero(source != kept_vertex)
     for name, values in attributes.vertex.items():
         values = np.asarray(values)
         kept = values[vertex_map]
-        # only corners whose input vertex was welded onto another can disagree with it
-        moved = np.flatnonzero(corner_source.ravel() != vertex_map[faces_out.ravel()])
-        differ = moved[_rows_differ(values, corner_source.ravel()[moved], vertex_map[faces_out.ravel()[moved]])]
+        differ = moved[_rows_differ(values, source[moved], kept_vertex[moved])]
         joined = len(np.unique(faces_out.ravel()[differ]))
         if joined and name == UV and attributes.texcoords is None:
             out.texcoords = np.asarray(values, dtype=np.float64)
