@@ -70,7 +70,7 @@ fn harmonic_interpolation_reproduces_linear_functions_on_a_plane() {
         }
     }
     let mesh = Mesh::new(positions.clone(), triangles).unwrap();
-    let fixed: Vec<bool> = (0..36).map(|v| v % 6 == 0 || v % 6 == 5 || v < 6 || v >= 30).collect();
+    let fixed: Vec<bool> = (0..36).map(|v| v % 6 == 0 || v % 6 == 5 || !(6..30).contains(&v)).collect();
     let values: Vec<f64> = positions.iter().map(|p| 0.5 + 3.0 * p[0] - 2.0 * p[1]).collect();
     let out = harmonic_interpolation(&mesh, &fixed, &values, 1).unwrap();
     for v in 0..36 {
