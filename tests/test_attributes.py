@@ -96,6 +96,7 @@ def test_fill_keeps_every_attribute_and_interpolates_colours():
     a = report.attributes
     assert "vertex color (harmonic)" in a.interpolated and "vertex normal (area-weighted, from the new faces)" in a.interpolated
     assert "face color (mean of the faces along the loop)" in a.interpolated
+    out.check(len(out_v), len(out_f))
     assert a.dropped == [] and "vertex quality" in a.carried
     assert report.to_dict()["attributes"]["carried"] == a.carried
 
@@ -160,6 +161,17 @@ def test_clean_attributes_follow_the_vertex_map():
     assert "face id" in a.carried
 
 
+def test_per_vertex_uv_inside_one_chart():
+    v, f = sphere_with_holes([(0.2, 0.3, 1)], radius=0.3)
+    uv = (0.5 + 0.5 * v[:, :2]).astype(np.float32)
+    (out_v, out_f, out), report = hf.fill_holes((v, f, Attributes(vertex={"uv": uv})))
+    assert report.filled == 1 and same_bits(out.vertex["uv"][: len(v)], uv)
+    new_uv = out.vertex["uv"][len(v):]
+    assert new_uv.dtype == np.float32 and np.all(np.isfinite(new_uv)) and len(new_uv) > 0
+    assert np.max(np.abs(new_uv - (0.5 + 0.5 * out_v[len(v):, :2]))) < 0.02
+    assert report.attributes.dropped == []
+
+
 def two_chart_sphere():
     """A sphere whose texture has two charts, split at x = 0: per corner, chart A maps a
     point to (y, z), chart B to (y + 5, z). Returns ``(vertices, faces, attributes)``."""
@@ -188,6 +200,7 @@ def test_texture_seam_two_charts():
     m = len(f)
     (out_v, out_f, out), report = hf.fill_holes((v, f, attrs))
     assert report.filled == 2
+    out.check(len(out_v), len(out_f))
     assert same_bits(out.texcoords[: len(attrs.texcoords)], attrs.texcoords)
     assert np.array_equal(out.face_texcoords[:m], attrs.face_texcoords)
     new_faces = out_f[m:]
