@@ -127,6 +127,12 @@ def test_trimesh_vertex_colours_come_back():
     cleaned, clean_report = hf.clean(mesh)
     assert same_bits(np.asarray(cleaned.visual.vertex_colors), colours)
     assert "vertex color" in clean_report.attributes.carried
+    # values given with attributes= beside a trimesh come back in its vertex_attributes
+    quality = np.linspace(0, 1, len(v))
+    with_quality, _ = hf.fill_holes(mesh, attributes=Attributes(vertex={"color": colours, "quality": quality}))
+    assert same_bits(np.asarray(with_quality.visual.vertex_colors)[: len(v)], colours)
+    assert same_bits(with_quality.vertex_attributes["quality"][: len(v)], quality)
+    assert len(with_quality.vertex_attributes["quality"]) == len(with_quality.vertices)
 
 
 def test_clean_attributes_follow_the_vertex_map():

@@ -103,11 +103,12 @@ def _split_attributes(mesh, attributes: Optional[Attributes]):
 
 
 def _texture_split(vertices: np.ndarray, faces: np.ndarray, attributes: Attributes):
-    """``(vertices, faces, uv)`` with a vertex per pair of vertex and texture coordinate
+    """``(vertices, faces, uv, source)`` with a vertex per pair of vertex and texture coordinate
     (trimesh keeps texture coordinates per vertex): the pairs ordered by their texture
     coordinate, so a mesh whose coordinates were its vertices (a trimesh's) gets its
     vertices back in order; a corner without coordinates takes one of its vertex's, a new
-    vertex without any gets NaN. Vertices no face uses are left out."""
+    vertex without any gets NaN; ``source`` is the vertex each new one copies. Vertices no
+    face uses are left out."""
     n = len(vertices)
     corners = np.asarray(attributes.face_texcoords, dtype=np.int64).copy()
     texcoords = np.asarray(attributes.texcoords, dtype=np.float64)
@@ -123,27 +124,31 @@ def _texture_split(vertices: np.ndarray, faces: np.ndarray, attributes: Attribut
     uv = np.full((len(unique), 2), np.nan)
     known = coordinate < len(texcoords)
     uv[known] = texcoords[coordinate[known]]
-    return vertices[vertex], inverse.reshape(faces.shape).astype(np.int64), uv
+    return vertices[vertex], inverse.reshape(faces.shape).astype(np.int64), uv, vertex
 
 
 def _with_attributes(template, vertices: np.ndarray, faces: np.ndarray, attributes: Optional[Attributes]):
     """The result of a command in the form of its input ``template``: a ``trimesh.Trimesh``
-    with the carried colours or texture coordinates, a ``(vertices, faces, attributes)``
+    with the carried colours or texture coordinates (other values in its
+    ``vertex_attributes`` and ``face_attributes``), a ``(vertices, faces, attributes)``
     triple when the input had attributes, else a ``(vertices, faces)`` pair."""
     if not _is_trimesh(template):
         return (vertices, faces) if attributes is None else (vertices, faces, attributes)
     if attributes is None:
         return like(template, vertices, faces)
+    vertex_values = dict(attributes.vertex)
+    face_values = dict(attributes.face)
+    options = {}
     if attributes.texcoords is not None:
-        vertices, faces, uv = _texture_split(vertices, faces, attributes)
-        visual = trimesh.visual.TextureVisuals(uv=uv, material=getattr(template.visual, "material", None))
-        return trimesh.Trimesh(vertices=vertices, faces=faces, visual=visual, process=False)
-    colors = {}
-    if "color" in attributes.vertex:
-        colors["vertex_colors"] = attributes.vertex["color"]
-    elif "color" in attributes.face:
-        colors["face_colors"] = attributes.face["color"]
-    return trimesh.Trimesh(vertices=vertices, faces=faces, process=False, **colors)
+        vertices, faces, uv, source = _texture_split(vertices, faces, attributes)
+        vertex_values = {k: np.asarray(v)[source] for k, v in vertex_values.items()}
+        options["visual"] = trimesh.visual.TextureVisuals(uv=uv, material=getattr(template.visual, "material", None))
+    elif "color" in vertex_values:
+        options["vertex_colors"] = vertex_values.pop("color")
+    elif "color" in face_values:
+        options["face_colors"] = face_values.pop("color")
+    return trimesh.Trimesh(vertices=vertices, faces=faces, process=False, vertex_attributes=vertex_values,
+                           face_attributes=face_values, **options)
 
 
 def _merged(first: AttributeReport, then: AttributeReport) -> AttributeReport:
