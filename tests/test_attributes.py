@@ -302,3 +302,22 @@ def test_cli_fill_and_clean_pass_attributes_from_reader_to_writer(tmp_path, monk
     cleaned = tmp_path / "clean.ply"
     assert cli.main(["clean", "in.ply", "-o", str(cleaned), "-q"]) == 0
     assert same_bits(written[str(cleaned)][2].vertex["color"], colours)
+
+
+def test_per_vertex_uv_on_welded_seams_becomes_per_corner():
+    # the two-chart sphere stored as a PLY stores it: vertices split along the seam, one
+    # uv each; the fill's welding joins the split vertices, so the uvs become per corner
+    v, f, attrs, chart = two_chart_sphere()
+    f, attrs, chart = cut(v, f, attrs, chart, [(1, 0, 0), (0, 1, 0)], 0.3)
+    pairs, split_faces = np.unique(np.c_[f.ravel(), attrs.face_texcoords.ravel()], axis=0, return_inverse=True)
+    split_faces = split_faces.reshape(-1, 3)
+    uv = attrs.texcoords[pairs[:, 1]]
+    (out_v, out_f, out), report = hf.fill_holes((v[pairs[:, 0]], split_faces, Attributes(vertex={"uv": uv})))
+    assert report.filled == 2 and report.clean.vertices_welded > 0
+    assert "uv" not in out.vertex and report.attributes.carried[0].startswith("vertex uv (as per-corner")
+    out.check(len(out_v), len(out_f))
+    m = len(split_faces)
+    # every original corner keeps its vertex's uv, bit for bit
+    assert same_bits(out.texcoords[out.face_texcoords[:m]], uv[split_faces])
+    inside = out_v[out_f[m:]].mean(axis=1)[:, 0] > 0.5
+    assert np.all(out.face_texcoords[m:][inside] >= 0) and np.all(out.face_texcoords[m:][~inside] == -1)
