@@ -321,3 +321,21 @@ def test_per_vertex_uv_on_welded_seams_becomes_per_corner():
     assert same_bits(out.texcoords[out.face_texcoords[:m]], uv[split_faces])
     inside = out_v[out_f[m:]].mean(axis=1)[:, 0] > 0.5
     assert np.all(out.face_texcoords[m:][inside] >= 0) and np.all(out.face_texcoords[m:][~inside] == -1)
+
+
+def test_harmonic_interpolation_function():
+    v, f = sphere_with_holes([(1, 0, 0)], radius=0.25)
+    (out_v, out_f), _ = hf.fill_holes((v, f))
+    fixed = np.arange(len(out_v)) < len(v)
+    values = np.where(fixed, out_v[:, 2], np.nan)
+    result = hf.harmonic_interpolation((out_v, out_f), fixed, values)
+    assert result.shape == values.shape and same_bits(result[fixed], values[fixed])
+    assert np.all(np.isfinite(result)) and result[~fixed].min() >= values[fixed].min()
+    two = hf.harmonic_interpolation((out_v, out_f), fixed, np.c_[values, 2 * values])
+    assert np.allclose(two[:, 1], 2 * result)
+    with pytest.raises(hf.MeshError, match="boolean"):
+        hf.harmonic_interpolation((out_v, out_f), fixed.astype(int), values)
+    with pytest.raises(hf.MeshError, match="shape"):
+        hf.harmonic_interpolation((out_v, out_f), fixed, values[:-1])
+    with pytest.raises(hf.MeshError, match="no path"):
+        hf.harmonic_interpolation((out_v, out_f), np.zeros(len(out_v), dtype=bool), values)

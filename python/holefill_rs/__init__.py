@@ -19,6 +19,7 @@ from .api import (
     clean,
     detect_holes,
     fill_holes,
+    harmonic_interpolation,
     laplacian,
     mass_matrix,
 )
@@ -43,6 +44,7 @@ __all__ = [
     "clean",
     "detect_holes",
     "fill_holes",
+    "harmonic_interpolation",
     "laplacian",
     "load_mesh",
     "mass_matrix",

@@ -499,6 +499,29 @@ def laplacian(mesh: MeshLike) -> "scipy.sparse.csr_matrix":
     return sparse.csr_matrix((values, (rows, cols)), shape=(n, n))
 
 
+def harmonic_interpolation(mesh: MeshLike, fixed: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` (``(n,)`` or ``(n, k)``) kept where the boolean ``fixed`` ``(n,)`` is true
+    and, at the other vertices, the harmonic extension of the fixed ones over the faces:
+    ``L u = 0`` with the cotangent Laplacian (Pinkall & Polthier 1993), its weights clamped
+    positive as the fairing clamps them, so every value is a convex combination of fixed
+    ones. One sparse Cholesky solve for all columns, over the faces around the free
+    vertices only. How fill gives colours and scalars to new vertices. Returns float64 in
+    the shape of ``values``; a free vertex without a path to a fixed one raises
+    :class:`MeshError`."""
+    vertices, faces = as_arrays(mesh)
+    fixed = np.asarray(fixed)
+    if fixed.shape != (len(vertices),) or fixed.dtype != np.bool_:
+        raise MeshError(f"fixed must be a boolean array of shape ({len(vertices)},), got {fixed.dtype} {fixed.shape}")
+    try:
+        values = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise MeshError(f"values are not numeric: {exc}") from None
+    if values.ndim not in (1, 2) or len(values) != len(vertices):
+        raise MeshError(f"values must have shape ({len(vertices)},) or ({len(vertices)}, k), got {values.shape}")
+    columns = np.ascontiguousarray(values.reshape(len(vertices), -1))
+    return _core.harmonic_interpolation(vertices, faces, np.ascontiguousarray(fixed), columns).reshape(values.shape)
+
+
 def mass_matrix(mesh: MeshLike) -> "scipy.sparse.csr_matrix":
     """The lumped mass matrix of ``mesh``: a diagonal ``(n, n)`` ``scipy.sparse.csr_matrix``
     holding each vertex's mixed Voronoi area (Meyer et al. 2002: Voronoi regions inside
