@@ -460,6 +460,8 @@ def fill_holes(
     if data["clean"] is not None and _changes_the_mesh(data["clean"]):
         # the fill's non-destructive cleaning once more, for its maps (it is deterministic)
         _, cleaned_faces, _, vertex_map, face_map, flipped = _core.clean_maps(vertices, faces, preset="non_destructive")
+        if not np.array_equal(cleaned_faces, f[: len(cleaned_faces)]) or len(cleaned_faces) != data["input_faces"]:
+            raise MeshError("internal error in holefill (please report): the fill's cleaning and its maps disagree")
         attrs, clean_attr_report = carry.after_clean(attrs, faces, cleaned_faces, vertex_map, face_map, flipped)
     attrs, attr_report = carry.after_fill(attrs, v, f, data["input_vertices"], data["input_faces"])
     data["attributes"] = attr_report if clean_attr_report is None else _merged(clean_attr_report, attr_report)
