@@ -22,6 +22,12 @@ pub enum Error {
     /// An option has a value outside its range.
     #[error("invalid option {name}: {reason}")]
     InvalidOption { name: &'static str, reason: String },
+    /// A file that cannot be read or written; `path` is quoted, `action` is `read` or `write`.
+    #[error("cannot {action} {path}: {reason}")]
+    File { action: &'static str, path: String, reason: String },
+    /// Bytes that are not a valid mesh file of their format (the reason alone).
+    #[error("{0}")]
+    Parse(String),
 }
 
 /// `Result` with [`Error`].

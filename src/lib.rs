@@ -15,6 +15,7 @@ pub mod fill;
 pub mod geometry;
 pub mod holes;
 pub mod intersect;
+pub mod io;
 pub mod mesh;
 pub mod refine;
 
@@ -28,6 +29,7 @@ pub use fill::{Declined, FillMethod, Patch};
 pub use fill::{fill_holes, FillOptions, FillReport, HoleReport, HoleStatus, MethodAttempt};
 pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
+pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
 pub use refine::refine_patch;
 pub use holes::{detect_holes, Hole, SizeClass};
 pub use mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, NonManifoldReport, INVALID};
