@@ -85,3 +85,35 @@ def advancing_front_planar(
     ``(points float64 (p, 2), triangles int64 (t, 3))``; the first ``n`` points are the
     boundary, in order, and the triangles wind like it. A polygon the front cannot fill
     raises ``MeshError``."""
+
+def read_mesh(
+    path: str,
+) -> Tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.int64],
+    List[Tuple[str, List[str], npt.NDArray[Any]]],
+    List[Tuple[str, List[str], npt.NDArray[Any]]],
+    Optional[npt.NDArray[np.float64]],
+    Optional[npt.NDArray[np.int64]],
+]:
+    """Read an OBJ, PLY, STL or OFF file (the extension picks the format):
+    ``(vertices, faces, vertex_properties, face_properties, texcoords, face_texcoords)``.
+    Each property is ``(key, names, array)``, the array ``(n,)`` or ``(n, width)`` in its
+    stored dtype; ``texcoords`` ``(k, 2)`` and ``face_texcoords`` ``(m, 3)`` (``-1`` where a
+    corner has none) are ``None`` when the file has no corner texture coordinates. Errors are
+    ``MeshError("cannot read '<path>': <reason>")``."""
+
+def encode_mesh(
+    format: str,
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    vertex_attributes: List[Tuple[str, List[str], npt.NDArray[Any]]],
+    face_attributes: List[Tuple[str, List[str], npt.NDArray[Any]]],
+    texcoords: Optional[npt.NDArray[np.float64]] = None,
+    face_texcoords: Optional[npt.NDArray[np.int64]] = None,
+    ascii: bool = False,
+) -> npt.NDArray[np.uint8]:
+    """The bytes of a mesh file in ``format`` (``".obj"``, ``".ply"``, ``".stl"`` or
+    ``".off"``) as a uint8 array; attributes as ``read_mesh`` returns them (C-contiguous,
+    int8/uint8/int16/uint16/int32/uint32/float32/float64). PLY and STL are binary unless
+    ``ascii``."""

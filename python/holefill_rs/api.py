@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import asdict, dataclass, field
 from typing import Any, Optional, Sequence, Tuple, Union
 
@@ -12,10 +13,12 @@ import numpy as np
 from . import _core
 from .errors import MeshError
 
-try:  # trimesh is a dependency, but the arrays-only path must not need it at import time
-    import trimesh
-except ImportError:  # pragma: no cover - trimesh is installed with the package
-    trimesh = None
+
+def _trimesh():
+    """The trimesh module if it has been imported, else ``None``: a ``trimesh.Trimesh`` can
+    only exist once its module is loaded, so ``import holefill_rs`` never imports trimesh."""
+    return sys.modules.get("trimesh")
+
 
 ArrayMesh = Tuple[np.ndarray, np.ndarray]
 MeshLike = Union["trimesh.Trimesh", ArrayMesh]
@@ -26,6 +29,7 @@ def as_arrays(mesh: MeshLike) -> ArrayMesh:
 
     Raises :class:`MeshError` for anything that is not a mesh of that shape.
     """
+    trimesh = _trimesh()
     if trimesh is not None and isinstance(mesh, trimesh.Trimesh):
         vertices, faces = mesh.vertices, mesh.faces
     elif isinstance(mesh, (tuple, list)) and len(mesh) == 2:
@@ -57,6 +61,7 @@ def as_arrays(mesh: MeshLike) -> ArrayMesh:
 
 def like(template: MeshLike, vertices: np.ndarray, faces: np.ndarray) -> MeshLike:
     """A mesh of the same kind as ``template`` holding ``vertices`` and ``faces``."""
+    trimesh = _trimesh()
     if trimesh is not None and isinstance(template, trimesh.Trimesh):
         return trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
     return vertices, faces

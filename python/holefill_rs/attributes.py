@@ -18,7 +18,8 @@ Canonical keys (every array's first axis is the vertex or face count):
   has none.
 
 ``source_names`` maps a canonical key to the property names it was read from (e.g.
-``{"uv": ("s", "t")}``), so a writer can give the output the input's names.
+``{"uv": ("s", "t")}``; face keys as ``"face:" + key``, e.g. ``{"face:color": ("red",
+"green", "blue")}``), so a writer can give the output the input's names.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 //! lines; everything else (groups, materials, lines, smoothing) is ignored.
 //!
 //! Face corners may be `v`, `v/t`, `v/t/n` or `v//n`; positive indices are 1-based, negative
-//! ones count back from the last element defined before the face line, 0 is an error.
+//! ones count back from the last element defined before the face line, a vertex index 0 is an
+//! error; texture and normal indices that do not resolve leave the corner without one.
 //! Texture coordinates stay per corner (`texcoords` + `corner_texcoords`); a vertex's normal
 //! is the `vn` of the first corner that uses the vertex (zero where none does).
 
@@ -81,9 +82,8 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
     let mut colors: Vec<[f64; 3]> = Vec::new();
     let mut texcoords: Vec<[f64; 2]> = Vec::new();
     let mut normals: Vec<[f64; 3]> = Vec::new();
-    // per polygon: its first corner, its face-line index and line number
+    // per polygon: its number of corners
     let mut counts: Vec<u32> = Vec::new();
-    let mut face_lines: Vec<u32> = Vec::new();
     // per corner: the 0-based (possibly still out-of-range) indices, -1 where absent
     let mut corner_v: Vec<i64> = Vec::new();
     let mut corner_t: Vec<i64> = Vec::new();
@@ -154,24 +154,20 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
                         ));
                     }
                     corner_v.push(v);
-                    for (target, defined, any, what) in [
-                        (&mut corner_t, texcoords.len(), &mut any_texcoord, "texture coordinate"),
-                        (&mut corner_n, normals.len(), &mut any_normal, "normal"),
-                    ] {
-                        match corner_index(parts.next(), defined, line, raw)? {
-                            Index::Absent => target.push(-1),
-                            Index::At(i) if i < 0 => {
-                                return fail(format!("face {j} has a relative {what} index that reaches before the first one"));
-                            }
-                            Index::At(i) => {
-                                *any = true;
-                                target.push(i);
-                            }
-                        }
+                    // texture and normal indices that do not resolve leave the corner without one
+                    for (target, defined, any) in
+                        [(&mut corner_t, texcoords.len(), &mut any_texcoord), (&mut corner_n, normals.len(), &mut any_normal)]
+                    {
+                        let index = match parts.next().and_then(parse_i64) {
+                            Some(i) if i < 0 => defined as i64 + i,
+                            Some(i) => i - 1,
+                            None => -1,
+                        };
+                        target.push(index);
+                        *any |= index >= 0;
                     }
                 }
                 counts.push(rest.len() as u32);
-                face_lines.push(line as u32);
             }
             _ => {}
         }
@@ -190,20 +186,16 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
                     corner_v[c] + 1
                 ));
             }
-            for (index, total, what) in
-                [(corner_t[c], texcoords.len(), "texture coordinate"), (corner_n[c], normals.len(), "normal")]
-            {
-                if index >= total as i64 {
-                    return fail(format!(
-                        "face at line {} uses {what} {} (1-based), but the file has only {total}",
-                        face_lines[j],
-                        index + 1
-                    ));
-                }
-            }
         }
         start += k;
     }
+    for (target, total) in [(&mut corner_t, texcoords.len()), (&mut corner_n, normals.len())] {
+        for index in target.iter_mut().filter(|i| **i >= total as i64) {
+            *index = -1;
+        }
+    }
+    let any_texcoord = any_texcoord && corner_t.iter().any(|&i| i >= 0);
+    let any_normal = any_normal && corner_n.iter().any(|&i| i >= 0);
 
     let flat: Vec<u32> = corner_v.iter().map(|&v| v as u32).collect();
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(flat.len() / 3);

@@ -268,7 +268,7 @@ struct ElementValues {
     texcoord_lengths: Vec<u32>,
 }
 
-fn read_element(body: &mut dyn Body, element: &ElementDef, sinks: &[Sink], encoding: Encoding) -> Result<ElementValues> {
+fn read_element<B: Body>(body: &mut B, element: &ElementDef, sinks: &[Sink], encoding: Encoding) -> Result<ElementValues> {
     let n = element.count;
     let truncated = |got: u64| Error::Parse(format!("file is truncated (expected {n} {}, got {got})", plural(&element.name)));
     // records of fixed size: the count must fit the bytes left, before anything is allocated
@@ -473,6 +473,33 @@ fn decode_strips(flat: &[i64], lengths: &[u32], triangles: &mut Vec<[u32; 3]>) {
     }
 }
 
+/// The values of an element and the names of its kept scalar properties.
+type Element = (ElementValues, Vec<String>);
+
+/// Reads every element of the body; returns the first `vertex`, `face` and `tristrips`.
+fn read_elements<B: Body>(
+    body: &mut B,
+    elements: &[ElementDef],
+    encoding: Encoding,
+) -> Result<(Option<Element>, Option<Element>, Option<ElementValues>)> {
+    let mut seen: Vec<&str> = Vec::new();
+    let (mut vertices, mut faces, mut strips) = (None, None, None);
+    for element in elements {
+        let first = !seen.contains(&element.name.as_str());
+        seen.push(&element.name);
+        let role = if first { element.name.as_str() } else { "" };
+        let (sinks, kept) = plan(element, role);
+        let values = read_element(body, element, &sinks, encoding)?;
+        match role {
+            "vertex" => vertices = Some((values, kept)),
+            "face" => faces = Some((values, kept)),
+            "tristrips" => strips = Some(values),
+            _ => {}
+        }
+    }
+    Ok((vertices, faces, strips))
+}
+
 pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
     let (encoding, elements, body_start) = header(data)?;
     let Some(vertex) = elements.iter().find(|e| e.name == "vertex") else {
@@ -490,35 +517,13 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
             }
         }
     }
-    let mut binary;
-    let mut ascii;
-    let body: &mut dyn Body = match encoding {
-        Encoding::Ascii => {
-            ascii = Ascii { data, pos: body_start };
-            &mut ascii
-        }
+    let (vertices, faces, strips) = match encoding {
+        Encoding::Ascii => read_elements(&mut Ascii { data, pos: body_start }, &elements, encoding)?,
         Encoding::Little | Encoding::Big => {
-            binary = Binary { data, pos: body_start, big_endian: encoding == Encoding::Big };
-            &mut binary
+            let mut body = Binary { data, pos: body_start, big_endian: encoding == Encoding::Big };
+            read_elements(&mut body, &elements, encoding)?
         }
     };
-    let mut seen: Vec<&str> = Vec::new();
-    let mut vertices = None;
-    let mut faces = None;
-    let mut strips = None;
-    for element in &elements {
-        let first = !seen.contains(&element.name.as_str());
-        seen.push(&element.name);
-        let role = if first { element.name.as_str() } else { "" };
-        let (sinks, kept) = plan(element, role);
-        let values = read_element(body, element, &sinks, encoding)?;
-        match role {
-            "vertex" => vertices = Some((values, kept)),
-            "face" => faces = Some((values, kept)),
-            "tristrips" => strips = Some(values),
-            _ => {}
-        }
-    }
     let (vertex_values, vertex_names) = vertices.expect("the vertex element was checked above");
     let nv = vertex_values.positions.len();
     let mut attributes = Attributes { vertex: group(vertex_names, vertex_values.columns), ..Attributes::default() };
