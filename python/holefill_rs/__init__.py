@@ -10,9 +10,6 @@ The names below are loaded on first use (PEP 562), so that ``import holefill_rs`
 ``trimesh.Trimesh`` is passed in, scipy with ``laplacian``/``mass_matrix``.
 """
 
-from importlib import import_module
-from typing import TYPE_CHECKING
-
 from ._core import __version__
 from .errors import MeshError
 
@@ -34,7 +31,7 @@ def __getattr__(name: str):
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'holefill_rs' has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
+    value = getattr(__import__(f"{__name__}.{module}", fromlist=[name]), name)
     globals()[name] = value
     return value
 
@@ -43,6 +40,7 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
+TYPE_CHECKING = False  # (not typing's: importing typing would cost more than this module)
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
     from .api import (  # noqa: F401
         FAIRINGS, FILL_METHODS, CleanReport, FillReport, Hole, HoleFill, HoleReport, NonManifoldSummary,
