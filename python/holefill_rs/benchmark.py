@@ -776,7 +776,7 @@ def _write_csv(path: Path, rows: List[dict], columns: Sequence[str] = CASE_COLUM
 
 def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: List[str], skipped: Dict[str, str],
                  tool_info: Dict[str, dict], profile: Profile, command: str, started: float, notes: List[str],
-                 plots: List[str], machine: dict, quick: bool) -> None:
+                 plots: List[str], machine: dict, quick: bool, io_section: Sequence[str] = ()) -> None:
     cut = [r for r in rows if r["kind"] == "cut"]
     opened = [r for r in rows if r["kind"] == "open"]
     ratios = list(profile.ratios)
@@ -1050,6 +1050,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         add("")
         add("Not run in this invocation.")
         add("")
+    L.extend(io_section)
     add("## Notes")
     add("")
     for line in NOTES:
@@ -1303,6 +1304,14 @@ def run(
         log(f"scaling: {', '.join(chosen)}")
         scaling_rows = run_scaling(chosen, profile, log_dir, log)
 
+    from . import bench_io
+
+    io_meshes = [(n, *load_model(n, models)) for n in [*profile.closed_models, *profile.open_models]
+                 if (models / f"{n}.obj").is_file()]
+    if not quick:
+        io_meshes.append(("icosphere", *icosphere(8)))
+    io_section = bench_io.run_section(io_meshes, log=log)
+
     prefix = "bench_" if report_name == "BENCHMARKS.md" else Path(report_name).stem.lower() + "_"
     plots = _plots(rows, scaling_rows, names, profile.ratios, out, prefix)
     machine = _machine()
@@ -1310,7 +1319,7 @@ def run(
     report = out / report_name
     write_report(report, rows=rows, scaling=scaling_rows, names=names, skipped=skipped, tool_info=tool_info,
                  profile=profile, command=cmd, started=started, notes=notes, plots=plots, machine=machine,
-                 quick=quick)
+                 quick=quick, io_section=io_section)
     raw = dict(machine=machine, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
                                                        for k, v in profile.__dict__.items()},
                skipped=skipped, tools=tool_info, rows=rows, scaling=scaling_rows)
