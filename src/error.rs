@@ -25,6 +25,12 @@ pub enum Error {
     /// Attributes that cannot be carried or given to new vertices.
     #[error("attributes: {0}")]
     Attributes(String),
+    /// A file that cannot be read or written; `path` is quoted, `action` is `read` or `write`.
+    #[error("cannot {action} {path}: {reason}")]
+    File { action: &'static str, path: String, reason: String },
+    /// Bytes that are not a valid mesh file of their format (the reason alone).
+    #[error("{0}")]
+    Parse(String),
 }
 
 /// `Result` with [`Error`].

@@ -8,7 +8,6 @@ atomically (temporary file, then rename).
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import os
 import sys
@@ -98,23 +97,6 @@ def _check_output_path(path: str) -> None:
         raise MeshError(f"cannot write '{path}': directory '{parent}' does not exist")
 
 
-def _load_with_attributes(io, path):
-    """The mesh at ``path`` as ``(vertices, faces, attributes)`` where the reader reads
-    attributes (colours, normals, texture coordinates, scalars), else ``(vertices, faces)``."""
-    if "attributes" in inspect.signature(io.load_mesh).parameters:
-        return io.load_mesh(path, attributes=True)
-    return io.load_mesh(path)
-
-
-def _save_with_attributes(io, path, mesh) -> None:
-    """Writes ``(vertices, faces[, attributes])`` to ``path``, the attributes where the
-    writer writes them."""
-    if len(mesh) == 3 and "attributes" in inspect.signature(io.save_mesh).parameters:
-        io.save_mesh(path, mesh[0], mesh[1], attributes=mesh[2])
-    else:
-        io.save_mesh(path, mesh[0], mesh[1])
-
-
 def _tell_attributes(console: "Console", report) -> None:
     """What the attributes' report says: what was carried on -v, what was lost always."""
     if report is None:
@@ -182,11 +164,11 @@ def cmd_clean(args, console: Console) -> int:
         "split_nonmanifold_vertices": not args.keep_nonmanifold_vertices,
     }
     with console.stage("reading", 1, 3):
-        mesh = _load_with_attributes(io, args.input)
+        mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("cleaning", 2, 3):
         cleaned, report = api.clean(mesh, **options)
     with console.stage("writing", 3, 3):
-        _save_with_attributes(io, args.output, cleaned)
+        io.save_mesh(args.output, *cleaned[:2], attributes=cleaned[2])
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), "clean": report.to_dict()})
     r = report
@@ -206,7 +188,7 @@ def cmd_fill(args, console: Console) -> int:
 
     _check_output_path(args.output)
     with console.stage("reading", 1, 3):
-        mesh = _load_with_attributes(io, args.input)
+        mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("filling holes", 2, 3):
         filled, report = api.fill_holes(
             mesh, args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
@@ -214,7 +196,7 @@ def cmd_fill(args, console: Console) -> int:
             fair=args.fair, refine=args.refine, density=args.density, fill_pierced_loops=args.fill_pierced,
         )
     with console.stage("writing", 3, 3):
-        _save_with_attributes(io, args.output, filled)
+        io.save_mesh(args.output, *filled[:2], attributes=filled[2])
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
     console.info(
