@@ -487,6 +487,8 @@ fn patch_borders<'py>(
     let face_patch = PyArray1::from_iter(py, borders.face_patch.iter().map(|&p| p as i64));
     let flat: Vec<i64> = borders.border.iter().flat_map(|&(p, v, c)| [p as i64, v as i64, c as i64]).collect();
     Ok((face_patch, index_array(py, flat, 3)?))
+}
+
 /// A property as `(key, names, array)`: the array `(rows,)` for one value per row, else
 /// `(rows, width)`, in the property's stored type.
 fn property_tuple<'py>(py: Python<'py>, p: crate::io::Property) -> PyResult<Bound<'py, PyAny>> {
