@@ -288,8 +288,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Fan-triangulates the polygons `flat` (corners of all polygons one after another, polygon
-/// `j` having `counts[j]` of them) into `triangles`; `source` gets the polygon index of each
-/// triangle and `corners`, when given, the positions in `flat` of its three corners. Fan
+/// `j` having `counts[j]` of them) into `triangles`; `source`, when given, gets the polygon
+/// index of each triangle and `corners` the positions in `flat` of its three corners. Fan
 /// triangles of polygons with more than three corners that repeat a corner are dropped. A
 /// polygon with fewer than three corners is an error naming it as `what j`.
 pub(crate) fn triangulate_fans(
@@ -297,7 +297,7 @@ pub(crate) fn triangulate_fans(
     counts: &[u32],
     what: &str,
     triangles: &mut Vec<[u32; 3]>,
-    source: &mut Vec<u32>,
+    mut source: Option<&mut Vec<u32>>,
     mut corners: Option<&mut Vec<[u32; 3]>>,
 ) -> Result<()> {
     let mut start = 0usize;
@@ -313,7 +313,9 @@ pub(crate) fn triangulate_fans(
                 continue;
             }
             triangles.push(tri);
-            source.push(j as u32);
+            if let Some(source) = source.as_deref_mut() {
+                source.push(j as u32);
+            }
             if let Some(corners) = corners.as_deref_mut() {
                 corners.push(at.map(|c| c as u32));
             }
@@ -344,11 +346,11 @@ mod tests {
         let mut tris = Vec::new();
         let mut src = Vec::new();
         let mut corners = Vec::new();
-        triangulate_fans(&[0, 1, 1, 2, 5, 5, 6], &[4, 3], "face", &mut tris, &mut src, Some(&mut corners)).unwrap();
+        triangulate_fans(&[0, 1, 1, 2, 5, 5, 6], &[4, 3], "face", &mut tris, Some(&mut src), Some(&mut corners)).unwrap();
         assert_eq!(tris, vec![[0, 1, 2], [5, 5, 6]]);
         assert_eq!(src, vec![0, 1]);
         assert_eq!(corners, vec![[0, 2, 3], [4, 5, 6]]);
-        assert!(triangulate_fans(&[0, 1], &[2], "face", &mut tris, &mut src, None).is_err());
+        assert!(triangulate_fans(&[0, 1], &[2], "face", &mut tris, None, None).is_err());
     }
 
     #[test]

@@ -199,10 +199,9 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
 
     let flat: Vec<u32> = corner_v.iter().map(|&v| v as u32).collect();
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(flat.len() / 3);
-    let mut source = Vec::with_capacity(flat.len() / 3);
     let mut triangle_corners: Vec<[u32; 3]> = Vec::new();
     let keep_corners = any_texcoord || any_normal;
-    triangulate_fans(&flat, &counts, "face", &mut triangles, &mut source, keep_corners.then_some(&mut triangle_corners))?;
+    triangulate_fans(&flat, &counts, "face", &mut triangles, None, keep_corners.then_some(&mut triangle_corners))?;
 
     let mut attributes = Attributes::default();
     if !colors.is_empty() && colors.len() == nv {

@@ -136,8 +136,7 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
         counts.push(k as u32);
     }
     let mut triangles = Vec::with_capacity(flat.len() / 3);
-    let mut source = Vec::new();
-    triangulate_fans(&flat, &counts, "face", &mut triangles, &mut source, None)?;
+    triangulate_fans(&flat, &counts, "face", &mut triangles, None, None)?;
 
     let mut attributes = Attributes::default();
     let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();

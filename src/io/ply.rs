@@ -531,10 +531,13 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
     if let Some((values, names)) = faces {
         check_indices(&values.indices, &values.lengths, nv, "face", false)?;
         let flat: Vec<u32> = values.indices.iter().map(|&v| v as u32).collect();
+        let corner_data = !values.texcoord_lengths.is_empty()
+            && values.texcoord_lengths.iter().zip(&values.lengths).all(|(t, k)| *t == 2 * k);
         let mut source = Vec::new();
-        let corner_data = !values.texcoord_lengths.is_empty() && values.texcoord_lengths.iter().zip(&values.lengths).all(|(t, k)| *t == 2 * k);
         let mut corners = Vec::new();
-        triangulate_fans(&flat, &values.lengths, "face", &mut triangles, &mut source, corner_data.then_some(&mut corners))?;
+        let keep_source = !names.is_empty();
+        let (source_out, corners_out) = (keep_source.then_some(&mut source), corner_data.then_some(&mut corners));
+        triangulate_fans(&flat, &values.lengths, "face", &mut triangles, source_out, corners_out)?;
         attributes.face = gather_rows(group(names, values.columns), &source);
         if corner_data {
             attributes.texcoords = values.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect();

@@ -3,6 +3,7 @@
 //! tolerance is applied. Facet normals are recomputed on writing; STL carries no attributes.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::column::write_f64;
 use super::text::{parse_f64, tokens};
@@ -35,6 +36,34 @@ const FACET: [Option<&[u8]>; 21] = [
     Some(b"endfacet"),
 ];
 const XYZ: [usize; 9] = [8, 9, 10, 12, 13, 14, 16, 17, 18];
+
+/// A multiply-rotate hash for the bit patterns of positions, cheaper than the default SipHash
+/// (benches/io.rs measures the STL reader).
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl Hasher for BitsHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(26) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+
+    #[inline]
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0 ^ (self.0 >> 29)
+    }
+}
 
 fn read_binary(data: &[u8], count: usize) -> Vec<[f64; 3]> {
     let mut corners = Vec::with_capacity(count * 3);
@@ -120,7 +149,8 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
         return fail(format!("triangle {bad} has a non-finite coordinate"));
     }
     // weld bit-identical positions, numbered by first appearance
-    let mut ids: HashMap<[u64; 3], u32> = HashMap::with_capacity(corners.len() / 2);
+    let mut ids: HashMap<[u64; 3], u32, BuildHasherDefault<BitsHasher>> =
+        HashMap::with_capacity_and_hasher(corners.len() / 2, Default::default());
     let mut positions = Vec::with_capacity(corners.len() / 2);
     let mut triangles = Vec::with_capacity(corners.len() / 3);
     for tri in corners.chunks_exact(3) {
