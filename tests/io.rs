@@ -90,9 +90,9 @@ fn obj_writes_per_vertex_uv_as_corner_texcoords() {
     let back = read_mesh_from_bytes(&write_mesh_to_bytes(&file, Format::Obj, false).unwrap(), Format::Obj).unwrap();
     let uv = &file.attributes.vertex[0].values;
     for (f, t) in file.mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            let got = back.attributes.texcoords[back.attributes.corner_texcoords[f][k] as usize];
-            assert_eq!(got, [uv.get(t[k] as usize * 2), uv.get(t[k] as usize * 2 + 1)]);
+        for (&v, &corner) in t.iter().zip(&back.attributes.corner_texcoords[f]) {
+            let got = back.attributes.texcoords[corner as usize];
+            assert_eq!(got, [uv.get(v as usize * 2), uv.get(v as usize * 2 + 1)]);
         }
     }
 }
