@@ -70,6 +70,7 @@ def like(template: MeshLike, vertices: np.ndarray, faces: np.ndarray) -> MeshLik
 
 
 def _is_trimesh(mesh) -> bool:
+    trimesh = _trimesh()
     return trimesh is not None and isinstance(mesh, trimesh.Trimesh)
 
 
@@ -141,6 +142,7 @@ def _with_attributes(template, vertices: np.ndarray, faces: np.ndarray, attribut
         return (vertices, faces) if attributes is None else (vertices, faces, attributes)
     if attributes is None:
         return like(template, vertices, faces)
+    trimesh = _trimesh()
     vertex_values = dict(attributes.vertex)
     face_values = dict(attributes.face)
     options = {}
