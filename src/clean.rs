@@ -360,6 +360,12 @@ pub(crate) fn unchanged_by_non_destructive(
 /// assert!(HalfEdgeMesh::build(&out, NonManifoldPolicy::Reject).is_ok());
 /// ```
 pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)> {
+    clean_mapped(mesh, options).map(|(m, report, _)| (m, report))
+}
+
+/// [`clean`], and for each vertex of the result the input vertex it comes from (a welded
+/// group's kept vertex, the vertex a fan's copy was split from).
+pub(crate) fn clean_mapped(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport, Vec<u32>)> {
     options.validate()?;
     mesh.validate()?;
     let mut report = CleanReport {
@@ -368,6 +374,7 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
         ..CleanReport::default()
     };
     let mut positions = mesh.positions.clone();
+    let mut origin: Vec<u32> = (0..positions.len() as u32).collect();
 
     // 1. Weld.
     let mut tris = mesh.triangles.clone();
@@ -488,6 +495,7 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     // 7. Split non-manifold vertices; assemble the faces that remain.
     let corner_vertex = if options.split_nonmanifold_vertices {
         let split = topo.split_fans(&mut positions, &flipped);
+        origin.extend(split.copied_from.iter().copied());
         report.nonmanifold_vertices_split = split.vertices_split;
         report.vertices_added_by_split = split.vertices_added;
         Some(split.corner_vertex)
@@ -529,6 +537,10 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
         }
         report.unreferenced_vertices_removed = positions.len() - compact.len();
         positions = compact;
+        origin = (0..new_id.len())
+            .filter(|&v| new_id[v] != INVALID)
+            .map(|v| origin[v])
+            .collect();
         for t in &mut out_tris {
             for v in t.iter_mut() {
                 *v = new_id[*v as usize];
@@ -543,7 +555,7 @@ pub fn clean(mesh: &Mesh, options: &CleanOptions) -> Result<(Mesh, CleanReport)>
     }
     report.output_vertices = positions.len();
     report.output_faces = out_tris.len();
-    Ok((Mesh::new(positions, out_tris)?, report))
+    Ok((Mesh::new(positions, out_tris)?, report, origin))
 }
 
 fn repeats_vertex(t: &[u32; 3]) -> bool {
@@ -755,6 +767,8 @@ struct Orientation {
 struct FanSplit {
     /// The vertex of each corner `3 f + k`.
     corner_vertex: Vec<u32>,
+    /// For each vertex appended, the vertex it is a copy of.
+    copied_from: Vec<u32>,
     vertices_split: usize,
     vertices_added: usize,
 }
@@ -1033,6 +1047,7 @@ impl<'a> Topology<'a> {
         let mut fan_vertex = vec![INVALID; n_corners];
         let mut claimed = vec![false; n_vertices];
         let mut split = vec![false; n_vertices];
+        let mut copied_from = Vec::new();
         let corners = (0..self.tris.len())
             .filter(|&f| self.active(f))
             .flat_map(|f| {
@@ -1046,6 +1061,7 @@ impl<'a> Topology<'a> {
                 fan_vertex[root] = if claimed[v as usize] {
                     split[v as usize] = true;
                     positions.push(positions[v as usize]);
+                    copied_from.push(v);
                     (positions.len() - 1) as u32
                 } else {
                     claimed[v as usize] = true;
@@ -1056,6 +1072,7 @@ impl<'a> Topology<'a> {
         }
         FanSplit {
             corner_vertex,
+            copied_from,
             vertices_split: split.iter().filter(|&&s| s).count(),
             vertices_added: positions.len() - n_vertices,
         }

@@ -1,6 +1,6 @@
 //! holefill: hole filling and mesh repair for triangle meshes from 3D scans and CAD.
 //!
-//! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → …`; each stage is
+//! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → repair → …`; each stage is
 //! one module with one public function. See `README.md` for the whole pipeline.
 
 // `!(x > 0.0)` is meant: it is true for NaN too, which is what the checks want
@@ -17,6 +17,7 @@ pub mod holes;
 pub mod intersect;
 pub mod mesh;
 pub mod refine;
+pub mod repair;
 
 #[cfg(feature = "python")]
 mod python;
@@ -29,5 +30,6 @@ pub use fill::{fill_holes, FillOptions, FillReport, HoleReport, HoleStatus, Meth
 pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use refine::refine_patch;
+pub use repair::{repair, RepairOptions, RepairReport};
 pub use holes::{detect_holes, Hole, SizeClass};
 pub use mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, NonManifoldReport, INVALID};

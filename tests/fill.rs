@@ -201,16 +201,16 @@ fn cleaned_open_model(name: &str) -> Option<Mesh> {
     Some(clean(&model, &cleaning).unwrap().0)
 }
 
-/// Issue #3, acceptance point 2: on the real open models the default fill (after the
-/// non-destructive cleaning the Python face runs first; beetle's 47 non-manifold edges after
-/// the full cleaning) closes every hole, creates no self-intersection and keeps every
-/// original triangle. The one exception the geometry forces: a hole whose own loop passes
-/// through a face of the mesh (the teapot's handle end through its body, suzanne's eye
-/// rims through her eyeballs, beetle's eye rims) — every patch contains that loop edge, so
-/// every patch would intersect that face; such a hole must be left open with that reason,
-/// which is checked here by an independent test of the loop's edges.
+/// With `fill_pierced_loops` off, on the real open models (after the non-destructive
+/// cleaning the Python face runs first; beetle's 47 non-manifold edges after the full
+/// cleaning) the fill closes every hole except those whose own loop passes through a face
+/// of the mesh (the teapot's handle end through its body, suzanne's eye rims through her
+/// eyeballs, beetle's eye rims) — every patch contains that loop edge, so every patch would
+/// intersect that face; such a hole is left open with that reason, which is checked here by
+/// an independent test of the loop's edges. It creates no self-intersection and keeps every
+/// original triangle.
 #[test]
-fn real_open_models_close_every_hole_they_can_without_new_intersections() {
+fn keeping_pierced_loops_open_closes_every_other_hole_without_new_intersections() {
     for name in [
         "stanford-bunny.obj",
         "woody.obj",
@@ -222,7 +222,11 @@ fn real_open_models_close_every_hole_they_can_without_new_intersections() {
         let Some(model) = cleaned_open_model(name) else {
             return;
         };
-        let (out, report) = fill_holes(&model, &FillOptions::default()).unwrap();
+        let options = FillOptions {
+            fill_pierced_loops: false,
+            ..FillOptions::default()
+        };
+        let (out, report) = fill_holes(&model, &options).unwrap();
         let mut open = 0;
         for h in &report.holes {
             let what = format!("{name} hole {} ({} edges)", h.index, h.boundary_edges);
@@ -768,8 +772,10 @@ fn the_outline_of_a_flat_sheet_closes_with_a_pillow_behind_it() {
     assert_eq!((report.excluded(), kept), (1, m));
 }
 
+/// A hole whose loop passes through the mesh is filled by default, its report saying what
+/// it crosses, and left open with that reason when `fill_pierced_loops` is off.
 #[test]
-fn a_loop_that_passes_through_the_mesh_is_left_open_with_that_reason() {
+fn a_loop_that_passes_through_the_mesh_closes_by_default_or_stays_open_with_that_reason() {
     // a needle through the loop edge (2, 2)–(3, 2) of a square hole
     let mut m = grid_with_hole(6, |i, j| (2..4).contains(&i) && (2..4).contains(&j));
     let base = m.positions.len() as u32;
@@ -785,6 +791,7 @@ fn a_loop_that_passes_through_the_mesh_is_left_open_with_that_reason() {
         let options = FillOptions {
             method,
             keep_borders: true,
+            fill_pierced_loops: false,
             ..FillOptions::default()
         };
         let (out, report) = fill_holes(&m, &options).unwrap();
@@ -797,6 +804,11 @@ fn a_loop_that_passes_through_the_mesh_is_left_open_with_that_reason() {
             other => panic!("{}: {other:?}", method.name()),
         }
         assert_eq!(out, m);
+        let options = FillOptions { fill_pierced_loops: true, ..options };
+        let (_, report) = fill_holes(&m, &options).unwrap();
+        let h = report.holes.iter().find(|h| h.boundary_edges == 8).unwrap();
+        assert_eq!(h.status, HoleStatus::Filled, "{}", method.name());
+        assert!(h.crossing.as_deref().is_some_and(|c| c.contains("other part")), "{:?}", h.crossing);
     }
 }
 
@@ -887,13 +899,23 @@ fn faces_pierced_by_loop(mesh: &Mesh, loop_vertices: &[u32]) -> Vec<u32> {
     faces
 }
 
-/// With `fill_pierced_loops`, the holes whose own loop passes through the mesh are filled
-/// too where a patch exists, and their patches intersect nothing but what is allowed: the
-/// other parts that the loop passes through and the faces of its own part that it passes
-/// through (computed here by brute force). Every other hole is filled as by default.
+/// Issue #12: by default (`fill_pierced_loops`) the real open models close every hole —
+/// teapot 6/6, suzanne 5/5, bunny 5/5, woody and alligator 1/1 — and beetle (after the full
+/// cleaning) all but the one whose every patch also hits faces its loop does not cross.
+/// The patches intersect nothing but what the pierced loops already cross: the other parts
+/// that a loop passes through and the faces of its own part that it passes through
+/// (computed here by brute force), so no two faces that were apart now intersect. Every
+/// hole filled with the option off is filled with it on.
 #[test]
-fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
-    for name in ["teapot.obj", "suzanne.obj", "beetle.obj"] {
+fn real_open_models_close_every_hole_crossing_only_what_their_loops_cross() {
+    for (name, holes, at_most_open) in [
+        ("stanford-bunny.obj", 5, 0),
+        ("woody.obj", 1, 0),
+        ("alligator.obj", 1, 0),
+        ("teapot.obj", 6, 0),
+        ("suzanne.obj", 5, 0),
+        ("beetle.obj", 19, 1),
+    ] {
         let Some(model) = cleaned_open_model(name) else {
             return;
         };
@@ -903,13 +925,10 @@ fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
         for (f, &c) in he_component.iter().enumerate() {
             component[he.input_face(f as u32) as usize] = c;
         }
-        let holes = detect_holes(&he);
+        let detected = detect_holes(&he);
         let mut allowed: Vec<u32> = Vec::new();
-        let mut pierced = 0;
-        for hole in &holes {
-            let crossed = faces_pierced_by_loop(&model, &hole.vertices);
-            pierced += !crossed.is_empty() as usize;
-            for &f in &crossed {
+        for hole in &detected {
+            for f in faces_pierced_by_loop(&model, &hole.vertices) {
                 let c = component[f as usize];
                 if c as usize == hole.component {
                     allowed.push(f);
@@ -920,25 +939,23 @@ fn pierced_loops_are_filled_on_request_crossing_only_what_their_loop_crosses() {
         }
         allowed.sort_unstable();
         allowed.dedup();
-        let options = FillOptions {
-            fill_pierced_loops: true,
-            ..FillOptions::default()
-        };
-        let (out, report) = fill_holes(&model, &options).unwrap();
-        let (_, default_report) = fill_holes(&model, &FillOptions::default()).unwrap();
-        assert!(pierced > 0, "{name}: no pierced loop to test");
+        let (out, report) = fill_holes(&model, &FillOptions::default()).unwrap();
+        let kept_open = FillOptions { fill_pierced_loops: false, ..FillOptions::default() };
+        let (_, default_report) = fill_holes(&model, &kept_open).unwrap();
+        assert_eq!(report.holes.len(), holes, "{name}: holes found");
+        assert!(report.left_open() <= at_most_open, "{name}: {} left open: {:?}", report.left_open(),
+            report.holes.iter().filter(|h| h.status != HoleStatus::Filled).map(|h| &h.status).collect::<Vec<_>>());
         for (h, d) in report.holes.iter().zip(&default_report.holes) {
             if d.status == HoleStatus::Filled {
-                assert_eq!(h.status, HoleStatus::Filled, "{name} hole {}: filled by default", h.index);
+                assert_eq!(h.status, HoleStatus::Filled, "{name} hole {}: filled with the option off", h.index);
             }
-            let pierced_by_default = matches!(&d.status,
+            let pierced = matches!(&d.status,
                 HoleStatus::LeftOpen { reason } if reason.starts_with(holefill::fill::LOOP_PASSES_THROUGH_MESH));
-            assert_eq!(h.crossing.is_some(), pierced_by_default, "{name} hole {}: {:?}", h.index, h.crossing);
+            assert_eq!(h.crossing.is_some(), pierced, "{name} hole {}: {:?}", h.index, h.crossing);
         }
-        let newly = report.filled() - default_report.filled();
-        eprintln!("{name}: {pierced} pierced loops, {newly} more holes filled with fill_pierced_loops");
-        assert!(newly > 0, "{name}: no pierced hole filled");
+        eprintln!("{name}: {} of {} holes filled", report.filled(), report.holes.len());
         assert_eq!(&out.triangles[..model.triangles.len()], &model.triangles[..], "{name}: original triangles kept");
+        assert_eq!(&out.positions[..model.positions.len()], &model.positions[..], "{name}: original vertices kept");
         let new_faces = model.triangles.len() as u32;
         for (f, g) in self_intersections(&out).into_iter().filter(|&(_, g)| g >= new_faces) {
             assert!(

@@ -149,14 +149,18 @@ def test_fill_writes_closed_mesh_and_report(holed_ply, tmp_path):
     assert len(left) == 1 and left[0].is_outer_border
 
 
-def test_fill_pierced_flag_closes_the_teapot(tmp_path):
+def test_fill_closes_the_teapot_and_keep_pierced_leaves_its_handle_end_open(tmp_path):
     out, rep = tmp_path / "teapot.ply", tmp_path / "fill.json"
-    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep, "--fill-pierced")
+    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep)
     assert r.returncode == 0, r.stderr
     report = json.loads(rep.read_text())
     assert [h["status"] for h in report["holes"]] == ["filled"] * 6
     assert sum(h["crossing"] is not None for h in report["holes"]) == 1
     assert len(hf.detect_holes(hf.load_mesh(str(out)))) == 0
+    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep, "--keep-pierced", "--strict")
+    assert r.returncode == 3, r.stderr
+    report = json.loads(rep.read_text())
+    assert sorted(h["status"] for h in report["holes"]) == ["filled"] * 5 + ["left_open"]
 
 
 def test_fill_options_are_checked(holed_ply, tmp_path):

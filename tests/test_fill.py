@@ -66,10 +66,10 @@ def test_thread_count_does_not_change_output():
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
 
 
-def _fill_real(name):
+def _fill_real(name, **options):
     v, f = hf.load_mesh(shared_model_path(name))
     (cv, cf), _ = hf.clean((v, f), non_destructive=True)
-    (fv, ff), report = hf.fill_holes((cv, cf))
+    (fv, ff), report = hf.fill_holes((cv, cf), **options)
     assert np.array_equal(ff[: len(cf)], cf) and np.array_equal(fv[: len(cv)], cv), "original mesh changed"
     before = hf._core.self_intersections(cv, cf)
     assert hf._core.self_intersections(fv, ff) == before, "filling created self-intersections"
@@ -82,29 +82,28 @@ def test_bunny_scan_holes_are_all_closed():
     assert len(hf.detect_holes((fv, ff))) == 0
 
 
-def test_teapot_closes_every_hole_but_the_handle_end_through_its_body():
+def test_teapot_closes_every_hole_by_default_the_handle_end_crossing_only_the_body():
     # the handle's lower end runs through the body's wall: an edge of its loop passes
-    # through a body face, so every patch would intersect it; the rims all close
-    (fv, ff), report = _fill_real("teapot.obj")
-    assert len(report.holes) == 6
-    for h in report.holes:
-        assert h.status == "filled" or h.reason.startswith("the loop itself passes through the mesh"), h.reason
-    assert report.left_open <= 1
-
-
-def test_teapot_handle_end_closes_on_request_crossing_only_the_body():
-    # with fill_pierced_loops the handle end closes too; its patch may cross the body (the
-    # part its loop passes through) and nothing else, and its report says so
+    # through a body face; by default it closes too, its patch crossing the body (the part
+    # its loop passes through) and nothing else, and its report says so
     v, f = hf.load_mesh(shared_model_path("teapot.obj"))
     (cv, cf), _ = hf.clean((v, f), non_destructive=True)
-    (fv, ff), report = hf.fill_holes((cv, cf), fill_pierced_loops=True)
+    (fv, ff), report = hf.fill_holes((cv, cf))
     assert (len(report.holes), report.filled) == (6, 6)
     assert len(hf.detect_holes((fv, ff))) == 0
     assert np.array_equal(ff[: len(cf)], cf) and np.array_equal(fv[: len(cv)], cv), "original mesh changed"
     (pierced,) = [h for h in report.holes if h.crossing]
     assert "other part" in pierced.crossing and "fill_pierced_loops" in pierced.crossing
-    _, default = hf.fill_holes((cv, cf))
-    assert default.holes[pierced.index].status == "left_open"
+
+
+def test_keeping_pierced_loops_leaves_the_teapot_handle_end_open():
+    # fill_pierced_loops=False keeps the conservative behaviour: that hole stays open with
+    # the reason, the rims all close
+    (fv, ff), report = _fill_real("teapot.obj", fill_pierced_loops=False)
+    assert len(report.holes) == 6
+    (open_hole,) = [h for h in report.holes if h.status != "filled"]
+    assert open_hole.reason.startswith("the loop itself passes through the mesh"), open_hole.reason
+    assert all(h.crossing is None for h in report.holes)
 
 
 @pytest.mark.parametrize("name", ["woody.obj", "alligator.obj"])

@@ -45,7 +45,7 @@ def fill_holes(
     refine: bool = True,
     density: float = 1.0,
     clean_first: bool = False,
-    fill_pierced_loops: bool = False,
+    fill_pierced_loops: bool = True,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str]:
     """Filled ``(vertices, faces, report_json)``: the input's vertices and faces first
     (cleaned non-destructively first with ``clean_first``; the report's ``clean`` says

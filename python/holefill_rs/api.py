@@ -225,8 +225,8 @@ class HoleFill:
     not used (``None`` for the one used).
     ``refined`` and ``fairing`` say how the stitched patch was finished; ``shape_note`` says
     why it is less refined or faired than asked (a finished patch failed validation);
-    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross (with
-    ``fill_pierced_loops``)."""
+    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross
+    (``fill_pierced_loops``, the default)."""
 
     index: int
     boundary_edges: int
@@ -284,7 +284,7 @@ def fill_holes(
     fair: str = "triharmonic",
     refine: bool = True,
     density: float = 1.0,
-    fill_pierced_loops: bool = False,
+    fill_pierced_loops: bool = True,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -311,10 +311,11 @@ def fill_holes(
     (cleaned) input's vertices and faces, unchanged and in order, followed by the patches'.
 
     A hole whose own loop passes through a face of the mesh (a tube end stuck through a
-    wall, an eye rim through the eyeball) cannot be closed without an intersection, so it
-    is left open by default. With ``fill_pierced_loops`` it is filled too, its patch
-    crossing only the other parts that the loop passes through and the faces of its own
-    part that it passes through; the hole's ``crossing`` says so.
+    wall, an eye rim through the eyeball) cannot be closed without extending the
+    intersection the input already has there. By default (``fill_pierced_loops=True``) it
+    is filled, its patch crossing only the other parts that the loop passes through and the
+    faces of its own part that it passes through; the hole's ``crossing`` says so. With
+    ``fill_pierced_loops=False`` such holes are left open with that reason.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")

@@ -180,7 +180,7 @@ def cmd_fill(args, console: Console) -> int:
         (vertices, faces), report = api.fill_holes(
             mesh, args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
             keep_borders=args.keep_borders, holes=args.holes, threads=args.threads, clean_first=not args.no_clean,
-            fair=args.fair, refine=args.refine, density=args.density, fill_pierced_loops=args.fill_pierced,
+            fair=args.fair, refine=args.refine, density=args.density, fill_pierced_loops=not args.keep_pierced,
         )
     with console.stage("writing", 3, 3):
         io.save_mesh(args.output, vertices, faces)
@@ -375,9 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="target edge length of refinement relative to the ring around the hole (default 1.0)")
     p.add_argument("--no-clean", action="store_true",
                    help="do not weld identical positions or fix orientation before filling")
-    p.add_argument("--fill-pierced", action="store_true",
-                   help="fill holes whose own loop passes through the mesh too (left open by default): their "
-                        "patches may cross only the parts the loop passes through")
+    p.add_argument("--keep-pierced", action="store_true",
+                   help="leave open the holes whose own loop passes through the mesh (by default they are "
+                        "filled, their patches crossing only what the loop crosses)")
     p.add_argument("--strict", action="store_true", help="exit with status 3 when a hole is left open")
     p.set_defaults(func=cmd_fill)
 

@@ -816,7 +816,8 @@ def _trimesh(v, f):
 
 TOOLS: List[Tool] = [
     Tool("holefill", "holefill_rs", "fill_holes(mesh) with the defaults (method auto, refined and faired as the "
-         "defaults say)", _holefill(None), "holefill"),
+         "defaults say; a hole whose own loop passes through the mesh is closed, its patch crossing only what the "
+         "loop crosses, which counts as created self-intersections)", _holefill(None), "holefill"),
     Tool("holefill unfaired", "holefill_rs", "fill_holes(mesh, fair='none', refine=False): the fill alone",
          _holefill(None, fair="none", refine=False), "holefill"),
     *[Tool(f"holefill {m}", "holefill_rs", f"fill_holes(mesh, method='{m}')", _holefill(m), "holefill")

@@ -172,10 +172,11 @@ pub struct FillOptions {
     /// and command-line interfaces do this by default.
     pub clean_first: bool,
     /// Fill the holes whose own loop passes through the mesh ([`LOOP_PASSES_THROUGH_MESH`])
-    /// too. Every patch of such a hole intersects the faces its loop passes through, so
-    /// its patches may cross the other parts (components) that the loop passes through and
-    /// the faces of its own part that the loop passes through, and nothing else; the
-    /// hole's [`HoleReport::crossing`] says so. Off by default: those holes stay open.
+    /// too (the default). Every patch of such a hole intersects the faces its loop passes
+    /// through (the input already intersects itself there), so its patches may cross the
+    /// other parts (components) that the loop passes through and the faces of its own part
+    /// that the loop passes through, and nothing else; the hole's
+    /// [`HoleReport::crossing`] says so. `false` leaves those holes open with that reason.
     pub fill_pierced_loops: bool,
 }
 
@@ -192,7 +193,7 @@ impl Default for FillOptions {
             refine: true,
             density: 1.0,
             clean_first: false,
-            fill_pierced_loops: false,
+            fill_pierced_loops: true,
         }
     }
 }
@@ -924,7 +925,7 @@ pub const LOOP_PASSES_THROUGH_MESH: &str = "the loop itself passes through the m
 
 /// A hole whose own loop passes through mesh faces ([`LOOP_PASSES_THROUGH_MESH`]).
 struct Pierced {
-    /// Why it is left open (without [`FillOptions::fill_pierced_loops`]).
+    /// Why it is left open (with [`FillOptions::fill_pierced_loops`] off).
     reason: String,
     /// What its report says when it is filled anyway.
     crossing: String,
@@ -1827,8 +1828,9 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
 /// along the hole's normal (stronger near the loop), both ways, to heights of up to the loop's radius
 /// ([`crate::fair::inflate_patch`]) — and the note says how much. A hole that no patch
 /// fills cleanly stays open and its report says why; one whose loop itself passes through
-/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is left open at once, unless
-/// [`FillOptions::fill_pierced_loops`] asks to fill it crossing only what its loop crosses. The patches are
+/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is filled crossing only what its loop crosses
+/// ([`FillOptions::fill_pierced_loops`], the default), or left open at once without that
+/// option. The patches are
 /// stitched in hole order: the output starts with the input's vertices and triangles,
 /// unchanged, followed by the new ones. The output is the same for any thread count.
 ///

@@ -1,0 +1,491 @@
+//! Repair: what a user who wants a clean solid runs. Clean, fill, resolve the
+//! self-intersections, fill again, until the mesh is closed (but for the outer borders
+//! kept on request), manifold, consistently oriented and has no self-intersecting face
+//! pair at all, the input's own included.
+//!
+//! Intersections are resolved locally: the faces of every intersecting pair are removed
+//! (the exact predicates of [`crate::intersect`]), with the faces left isolated by that
+//! removal and the pieces that then lie wholly inside another part of the mesh (a stray
+//! shell, the tip of a tube pushed through a wall); the holes this opens are filled by the
+//! engine like any other ([`crate::fill_holes`], whose patches never intersect the mesh or
+//! each other). A hole the engine declines is widened by the faces across its loop and
+//! retried. The rounds are capped ([`RepairOptions::max_rounds`]); what is still open or
+//! intersecting then is reported with the reason.
+//!
+//! Original vertices never move, and every original face that takes no part in an
+//! intersection is kept, but for those counted in [`RepairReport::faces_removed_widening`]
+//! and [`RepairReport::faces_removed_inside`]. This follows the water-tight pipeline of
+//! Liu, Burschka & Hirzinger ("Filling holes in triangular meshes in engineering"):
+//! clean, then fill; the local resolution of intersections by removal and refilling is
+//! the approach of Attene's MeshFix ("A lightweight approach to repairing digitized
+//! polygon meshes", 2010), here with removal limited to the intersecting faces.
+
+use std::time::Instant;
+
+use glam::DVec3;
+
+use crate::clean::{clean_mapped, CleanOptions, CleanReport};
+use crate::error::{Error, Result};
+use crate::fill::{fill_holes, FillOptions, HoleStatus};
+use crate::holes::detect_holes;
+use crate::intersect::self_intersections;
+use crate::mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, INVALID};
+
+/// What [`repair`] does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepairOptions {
+    /// Leave the outer border of each open surface open ([`crate::Hole::is_outer_border`]).
+    pub keep_borders: bool,
+    /// Most rounds of removing faces and filling again after the first fill.
+    pub max_rounds: usize,
+    /// Number of worker threads; `None`: rayon's global pool.
+    pub threads: Option<usize>,
+}
+
+impl Default for RepairOptions {
+    fn default() -> Self {
+        RepairOptions {
+            keep_borders: false,
+            max_rounds: 8,
+            threads: None,
+        }
+    }
+}
+
+/// What [`repair`] did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RepairReport {
+    pub input_vertices: usize,
+    pub input_faces: usize,
+    pub output_vertices: usize,
+    pub output_faces: usize,
+    /// What the cleaning did (the full cleaning, [`CleanOptions::default`]).
+    pub clean: CleanReport,
+    /// Self-intersecting face pairs of the cleaned input.
+    pub intersecting_pairs: usize,
+    /// Faces of the cleaned input removed by the repair (the sum of the three below).
+    pub faces_removed: usize,
+    /// Of those, faces that intersect another face.
+    pub faces_removed_intersecting: usize,
+    /// Of those, faces removed to widen a hole the engine declined, or left isolated (no
+    /// neighbour across any edge) by the other removals.
+    pub faces_removed_widening: usize,
+    /// Of those, faces of pieces left wholly inside another part of the mesh.
+    pub faces_removed_inside: usize,
+    /// Number of such pieces.
+    pub pieces_removed_inside: usize,
+    /// Area of the removed faces over the area of the cleaned input.
+    pub area_removed_share: f64,
+    /// Rounds of removal and refilling after the first fill.
+    pub rounds: usize,
+    /// Holes filled, over all rounds.
+    pub holes_filled: usize,
+    /// Holes still open at the end (outer borders kept on request not counted).
+    pub holes_left: usize,
+    /// Self-intersecting face pairs at the end.
+    pub intersections_left: usize,
+    /// Non-manifold edges and vertices at the end.
+    pub nonmanifold_left: usize,
+    /// What is left and why, one line each (empty when the result is clean).
+    pub left: Vec<String>,
+    /// Seconds per stage (`clean`, `fill`, `intersections`, `resolve`, `finish`), summed
+    /// over the rounds, in the order first run.
+    pub stages: Vec<(&'static str, f64)>,
+    /// Wall time of the whole call.
+    pub seconds: f64,
+    /// For each output vertex, the input vertex it is (an original, or a copy split off a
+    /// pinch), or [`INVALID`] for a vertex that a patch added.
+    pub vertex_map: Vec<u32>,
+}
+
+impl RepairReport {
+    /// Whether the result is closed (but for kept borders), manifold and free of
+    /// self-intersections.
+    pub fn is_clean(&self) -> bool {
+        self.left.is_empty()
+    }
+
+    fn time(&mut self, stage: &'static str, since: Instant) {
+        let s = since.elapsed().as_secs_f64();
+        match self.stages.iter_mut().find(|(n, _)| *n == stage) {
+            Some((_, t)) => *t += s,
+            None => self.stages.push((stage, s)),
+        }
+    }
+
+    /// The report as a JSON object (without the vertex map).
+    pub fn to_json(&self) -> String {
+        let clean: Vec<String> = self.clean.counts().iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
+        let stages: Vec<String> = self.stages.iter().map(|(n, s)| format!("\"{n}\":{s}")).collect();
+        let left: Vec<String> = self.left.iter().map(|l| format!("{l:?}")).collect();
+        format!(
+            "{{\"input_vertices\":{},\"input_faces\":{},\"output_vertices\":{},\"output_faces\":{},\"intersecting_pairs\":{},\"faces_removed\":{},\"faces_removed_intersecting\":{},\"faces_removed_widening\":{},\"faces_removed_inside\":{},\"pieces_removed_inside\":{},\"area_removed_share\":{},\"rounds\":{},\"holes_filled\":{},\"holes_left\":{},\"intersections_left\":{},\"nonmanifold_left\":{},\"left\":[{}],\"stages\":{{{}}},\"seconds\":{},\"clean\":{{{}}}}}",
+            self.input_vertices,
+            self.input_faces,
+            self.output_vertices,
+            self.output_faces,
+            self.intersecting_pairs,
+            self.faces_removed,
+            self.faces_removed_intersecting,
+            self.faces_removed_widening,
+            self.faces_removed_inside,
+            self.pieces_removed_inside,
+            self.area_removed_share,
+            self.rounds,
+            self.holes_filled,
+            self.holes_left,
+            self.intersections_left,
+            self.nonmanifold_left,
+            left.join(","),
+            stages.join(","),
+            self.seconds,
+            clean.join(","),
+        )
+    }
+}
+
+/// Why a face is removed.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Removal {
+    Kept,
+    Intersecting,
+    Widening,
+    Inside,
+}
+
+/// Share of a piece's vertices (sampled) that must lie inside the rest of the mesh for the
+/// piece to count as wholly inside it.
+const INSIDE_SHARE: f64 = 0.9;
+
+/// Vertices of a piece sampled for the inside test.
+const INSIDE_SAMPLES: usize = 64;
+
+/// Repairs `mesh` into a closed, manifold, consistently oriented mesh without
+/// self-intersections; see the [module documentation](self). The report says what was
+/// removed, what was filled, what is left and why, and maps each output vertex to its
+/// input vertex.
+///
+/// ```
+/// use holefill::{repair, Mesh, RepairOptions};
+/// // a tetrahedron without one face
+/// let mesh = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+///     vec![[0, 2, 1], [0, 1, 3], [1, 2, 3]],
+/// ).unwrap();
+/// let (out, report) = repair(&mesh, &RepairOptions::default()).unwrap();
+/// assert!(report.is_clean());
+/// assert_eq!((out.triangles.len(), report.holes_filled), (4, 1));
+/// assert_eq!(&report.vertex_map[..], &[0, 1, 2, 3]);
+/// ```
+pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairReport)> {
+    match options.threads {
+        Some(0) => Err(Error::InvalidOption {
+            name: "threads",
+            reason: "must be at least 1".to_string(),
+        }),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| Error::InvalidOption {
+                    name: "threads",
+                    reason: e.to_string(),
+                })?;
+            pool.install(|| repair_impl(mesh, options))
+        }
+        None => repair_impl(mesh, options),
+    }
+}
+
+fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairReport)> {
+    let started = Instant::now();
+    let mut report = RepairReport {
+        input_vertices: mesh.positions.len(),
+        input_faces: mesh.triangles.len(),
+        ..RepairReport::default()
+    };
+    let t = Instant::now();
+    let (cleaned, clean_report, clean_origin) = clean_mapped(mesh, &CleanOptions::default())?;
+    report.clean = clean_report;
+    report.time("clean", t);
+    let total_area: f64 = (0..cleaned.triangles.len()).map(|f| cleaned.triangle_area(f)).sum();
+    let mut removed_area = 0.0;
+    let fill_options = FillOptions {
+        keep_borders: options.keep_borders,
+        fill_pierced_loops: false,
+        clean_first: false,
+        ..FillOptions::default()
+    };
+    let mut vertex_origin = clean_origin;
+    let mut face_origin: Vec<u32> = (0..cleaned.triangles.len() as u32).collect();
+    let mut current = cleaned.clone();
+    let mut round = 0;
+    loop {
+        let t = Instant::now();
+        let (filled, fill_report) = fill_holes(&current, &fill_options)?;
+        report.time("fill", t);
+        report.holes_filled += fill_report.filled();
+        let declined: Vec<usize> = fill_report
+            .holes
+            .iter()
+            .filter(|h| matches!(h.status, HoleStatus::LeftOpen { .. }))
+            .map(|h| h.index)
+            .collect();
+        vertex_origin.resize(filled.positions.len(), INVALID);
+        face_origin.resize(filled.triangles.len(), INVALID);
+        let before_fill = std::mem::replace(&mut current, filled);
+        let t = Instant::now();
+        let pairs = self_intersections(&current);
+        report.time("intersections", t);
+        if round == 0 {
+            report.intersecting_pairs = pairs.len();
+        }
+        if (pairs.is_empty() && declined.is_empty()) || round == options.max_rounds {
+            break;
+        }
+        round += 1;
+        let t = Instant::now();
+        let mut removal = vec![Removal::Kept; current.triangles.len()];
+        for &(f, g) in &pairs {
+            removal[f as usize] = Removal::Intersecting;
+            removal[g as usize] = Removal::Intersecting;
+        }
+        if !declined.is_empty() {
+            widen_declined(&before_fill, &declined, &mut removal)?;
+        }
+        remove_isolated_faces(&current, &mut removal);
+        remove_pieces_inside(&current, &mut removal, &mut report.pieces_removed_inside)?;
+        let mut kept_tris = Vec::with_capacity(current.triangles.len());
+        let mut kept_origin = Vec::with_capacity(current.triangles.len());
+        for (f, &why) in removal.iter().enumerate() {
+            if why == Removal::Kept {
+                kept_tris.push(current.triangles[f]);
+                kept_origin.push(face_origin[f]);
+            } else if face_origin[f] != INVALID {
+                removed_area += current.triangle_area(f);
+                match why {
+                    Removal::Intersecting => report.faces_removed_intersecting += 1,
+                    Removal::Widening => report.faces_removed_widening += 1,
+                    _ => report.faces_removed_inside += 1,
+                }
+            }
+        }
+        face_origin = kept_origin;
+        current = Mesh {
+            positions: std::mem::take(&mut current.positions),
+            triangles: kept_tris,
+        };
+        report.time("resolve", t);
+        if current.triangles.is_empty() {
+            return Err(Error::NoFaces {
+                vertices: current.positions.len(),
+            });
+        }
+    }
+    report.rounds = round;
+    let t = Instant::now();
+    let finish = CleanOptions {
+        weld_tolerance: None,
+        weld_only_joining_edges: false,
+        remove_degenerate_faces: false,
+        remove_duplicate_faces: false,
+        resolve_illegal_edges: false,
+        fix_orientation: false,
+        remove_non_orientable: false,
+        min_component_area_ratio: None,
+        split_nonmanifold_vertices: true,
+        remove_unreferenced_vertices: true,
+    };
+    let (out, _, origin) = clean_mapped(&current, &finish)?;
+    report.vertex_map = origin.iter().map(|&v| vertex_origin[v as usize]).collect();
+    report.faces_removed =
+        report.faces_removed_intersecting + report.faces_removed_widening + report.faces_removed_inside;
+    report.area_removed_share = if total_area > 0.0 { removed_area / total_area } else { 0.0 };
+    describe_what_is_left(&out, options, &mut report)?;
+    report.time("finish", t);
+    report.output_vertices = out.positions.len();
+    report.output_faces = out.triangles.len();
+    report.seconds = started.elapsed().as_secs_f64();
+    Ok((out, report))
+}
+
+/// Marks for removal the faces across the loop edges of the holes (indices of
+/// [`detect_holes`] of `mesh`) that the engine declined, so that the next round fills the
+/// larger hole (a 3-edge hole whose one triangle would lie on a neighbouring face closes
+/// once that neighbour is gone).
+fn widen_declined(mesh: &Mesh, declined: &[usize], removal: &mut [Removal]) -> Result<()> {
+    let he = HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split)?;
+    let holes = detect_holes(&he);
+    for &k in declined {
+        let Some(hole) = holes.get(k) else { continue };
+        for &h in &hole.half_edges {
+            if let Some(f) = he.face(he.twin(h)) {
+                let f = he.input_face(f) as usize;
+                if removal[f] == Removal::Kept {
+                    removal[f] = Removal::Widening;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// For every directed edge `(a, b)` of the faces still kept, sorted, with its face.
+fn kept_edges(mesh: &Mesh, removal: &[Removal]) -> Vec<(u32, u32, u32)> {
+    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * mesh.triangles.len());
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if removal[f] == Removal::Kept {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                edges.push((a.min(b), a.max(b), f as u32));
+            }
+        }
+    }
+    edges.sort_unstable();
+    edges
+}
+
+/// Marks the kept faces that no longer have a kept neighbour across any edge (a lone
+/// triangle between removed ones would be closed by its own flipped copy), until none is
+/// left.
+fn remove_isolated_faces(mesh: &Mesh, removal: &mut [Removal]) {
+    loop {
+        let edges = kept_edges(mesh, removal);
+        let mut shared = vec![false; mesh.triangles.len()];
+        for w in edges.windows(2) {
+            if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
+                shared[w[0].2 as usize] = true;
+                shared[w[1].2 as usize] = true;
+            }
+        }
+        let mut changed = false;
+        for f in 0..mesh.triangles.len() {
+            if removal[f] == Removal::Kept && !shared[f] {
+                removal[f] = Removal::Widening;
+                changed = true;
+            }
+        }
+        if !changed {
+            return;
+        }
+    }
+}
+
+/// Marks the pieces (faces joined across edges) of the kept faces that border a removed
+/// face and lie wholly inside the rest of the mesh: at least [`INSIDE_SHARE`] of their
+/// sampled vertices have a generalized winding number above ½ with respect to the other
+/// kept faces (Jacobson et al. 2013, "Robust inside-outside segmentation using generalized
+/// winding numbers"). Such a piece (a stray inner shell, the tip of a part pushed through a
+/// wall) only makes intersections; `pieces` counts them.
+fn remove_pieces_inside(mesh: &Mesh, removal: &mut [Removal], pieces: &mut usize) -> Result<()> {
+    let edges = kept_edges(mesh, removal);
+    let n = mesh.triangles.len();
+    let mut sets = crate::mesh::topology::DisjointSets::new(n);
+    for w in edges.windows(2) {
+        if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
+            sets.union(w[0].2, w[1].2);
+        }
+    }
+    // pieces that touch a removed face (share a vertex with one)
+    let mut near_removed = vec![false; mesh.positions.len()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if removal[f] != Removal::Kept {
+            for &v in t {
+                near_removed[v as usize] = true;
+            }
+        }
+    }
+    let mut piece_faces: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
+    for f in 0..n {
+        if removal[f] == Removal::Kept {
+            piece_faces.entry(sets.find(f as u32)).or_default().push(f as u32);
+        }
+    }
+    if piece_faces.len() < 2 {
+        return Ok(());
+    }
+    let root: Vec<u32> = (0..n as u32).map(|f| sets.find(f)).collect();
+    let point = |v: u32| DVec3::from_array(mesh.positions[v as usize]);
+    let mut inside_pieces = Vec::new();
+    for (&r, faces) in &piece_faces {
+        let touches = faces
+            .iter()
+            .any(|&f| mesh.triangles[f as usize].iter().any(|&v| near_removed[v as usize]));
+        if !touches {
+            continue;
+        }
+        let mut vertices: Vec<u32> = faces.iter().flat_map(|&f| mesh.triangles[f as usize]).collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        let step = vertices.len().div_ceil(INSIDE_SAMPLES).max(1);
+        let samples: Vec<DVec3> = vertices.iter().step_by(step).map(|&v| point(v)).collect();
+        let others = (0..n).filter(|&f| removal[f] == Removal::Kept && root[f] != r);
+        let mut winding = vec![0.0f64; samples.len()];
+        for f in others {
+            let [a, b, c] = mesh.triangles[f].map(point);
+            for (w, &p) in winding.iter_mut().zip(&samples) {
+                *w += solid_angle(a - p, b - p, c - p);
+            }
+        }
+        let inside = winding
+            .iter()
+            .filter(|&&w| w / (4.0 * std::f64::consts::PI) > 0.5)
+            .count();
+        if inside as f64 >= INSIDE_SHARE * samples.len() as f64 {
+            inside_pieces.push(r);
+        }
+    }
+    for r in &inside_pieces {
+        for &f in &piece_faces[r] {
+            removal[f as usize] = Removal::Inside;
+        }
+    }
+    *pieces += inside_pieces.len();
+    Ok(())
+}
+
+/// The signed solid angle of the triangle `(a, b, c)` seen from the origin (Van Oosterom
+/// & Strackee 1983), positive where the triangle faces away from it.
+fn solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (la, lb, lc) = (a.length(), b.length(), c.length());
+    let numerator = a.dot(b.cross(c));
+    let denominator = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    2.0 * numerator.atan2(denominator)
+}
+
+/// Counts what the result still lacks (holes, non-manifold elements, intersections) into
+/// `report`, each with a line in [`RepairReport::left`].
+fn describe_what_is_left(out: &Mesh, options: &RepairOptions, report: &mut RepairReport) -> Result<()> {
+    let he = HalfEdgeMesh::build(out, NonManifoldPolicy::Split)?;
+    let found = he.report();
+    report.nonmanifold_left = found.nonmanifold_edges + found.inconsistent_edges + found.nonmanifold_vertices;
+    if report.nonmanifold_left > 0 {
+        report.left.push(format!(
+            "{} non-manifold edge(s), {} inconsistently oriented edge(s), {} vertex(es) with several fans",
+            found.nonmanifold_edges, found.inconsistent_edges, found.nonmanifold_vertices
+        ));
+    }
+    let holes: Vec<_> = detect_holes(&he)
+        .into_iter()
+        .filter(|h| !(options.keep_borders && h.is_outer_border))
+        .collect();
+    report.holes_left = holes.len();
+    if !holes.is_empty() {
+        let edges: Vec<String> = holes.iter().take(5).map(|h| h.edge_count().to_string()).collect();
+        report.left.push(format!(
+            "{} hole(s) still open after {} round(s) (the engine declined them; loops of {} edges{})",
+            holes.len(),
+            report.rounds,
+            edges.join(", "),
+            if holes.len() > 5 { ", …" } else { "" }
+        ));
+    }
+    report.intersections_left = self_intersections(out).len();
+    if report.intersections_left > 0 {
+        report.left.push(format!(
+            "{} self-intersecting face pair(s) still there after {} round(s) (max_rounds)",
+            report.intersections_left, report.rounds
+        ));
+    }
+    Ok(())
+}
