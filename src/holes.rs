@@ -123,8 +123,7 @@ pub(crate) fn detect_holes_by_component(mesh: &HalfEdgeMesh, face_component: &[u
         let c = &mut copies[mesh.original_vertex(v) as usize];
         *c = c.saturating_add(1);
     }
-    let loops: Vec<Vec<u32>> = mesh
-        .boundary_loops()
+    let loops: Vec<Vec<u32>> = boundary_loops_through_pinches(mesh, &copies)
         .into_iter()
         .flat_map(|lp| split_at_repeated_vertices(mesh, lp))
         .collect();
@@ -147,6 +146,93 @@ pub(crate) fn detect_holes_by_component(mesh: &HalfEdgeMesh, face_component: &[u
         i = j;
     }
     holes
+}
+
+/// The boundary loops of `mesh`, where at a pinch vertex (`copies` > 1 of an input vertex)
+/// whose fans face one way each loop goes on around the gap between two fans, not around
+/// a fan: the half-edge view's own loops follow the boundary of each fan, so two holes
+/// that touch at two vertices (the strip of mesh between them pinched at both) would come
+/// out as loops that run half around one hole and half around the other. Around such a
+/// vertex the outgoing and incoming boundary edges are ordered by angle in the plane of
+/// its mean normal, and each incoming edge continues along the nearest outgoing edge
+/// clockwise of it (the far side of the empty gap). Elsewhere, and where the fans do not
+/// face one way (two cones meeting at their tips), the view's own loops are kept.
+fn boundary_loops_through_pinches(mesh: &HalfEdgeMesh, copies: &[u8]) -> Vec<Vec<u32>> {
+    let first = 3 * mesh.n_faces() as u32;
+    let boundary = first..mesh.n_half_edges() as u32;
+    let pinched = |v: u32| copies[mesh.original_vertex(v) as usize] > 1;
+    if !boundary.clone().any(|h| pinched(mesh.origin(h))) {
+        return mesh.boundary_loops();
+    }
+    // the boundary half-edges around each pinched input vertex: outgoing and incoming
+    let mut at: std::collections::BTreeMap<u32, (Vec<u32>, Vec<u32>)> = Default::default();
+    for h in boundary.clone() {
+        let (o, d) = (mesh.origin(h), mesh.dest(h));
+        if pinched(o) {
+            at.entry(mesh.original_vertex(o)).or_default().0.push(h);
+        }
+        if pinched(d) {
+            at.entry(mesh.original_vertex(d)).or_default().1.push(h);
+        }
+    }
+    let mut next: Vec<u32> = boundary.clone().map(|h| mesh.next(h)).collect();
+    let face_normal = |f: u32| {
+        let [a, b, c] = mesh.face_vertices(f).map(|v| mesh.position(v));
+        (b - a).cross(c - a)
+    };
+    for (outgoing, incoming) in at.values() {
+        if outgoing.len() != incoming.len() || outgoing.len() < 2 {
+            continue;
+        }
+        // each fan's normal, and the mean
+        let fans: Vec<DVec3> = outgoing
+            .iter()
+            .map(|&h| {
+                mesh.outgoing_half_edges(mesh.origin(h))
+                    .filter_map(|e| mesh.face(e))
+                    .map(face_normal)
+                    .sum::<DVec3>()
+                    .normalize_or_zero()
+            })
+            .collect();
+        let normal = fans.iter().sum::<DVec3>().normalize_or_zero();
+        if fans.iter().any(|n| n.dot(normal) < 0.5) {
+            continue;
+        }
+        let centre = mesh.position(mesh.origin(outgoing[0]));
+        let u = normal.any_orthonormal_vector();
+        let w = normal.cross(u);
+        let angle = |p: DVec3| {
+            let d = p - centre;
+            d.dot(w).atan2(d.dot(u))
+        };
+        let mut out: Vec<(f64, u32)> = outgoing.iter().map(|&h| (angle(mesh.position(mesh.dest(h))), h)).collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &h in incoming {
+            let a = angle(mesh.position(mesh.origin(h)));
+            // the outgoing edge with the largest angle not above the incoming one's,
+            // cyclically
+            let k = out.partition_point(|e| e.0 <= a);
+            let o = if k == 0 { out[out.len() - 1].1 } else { out[k - 1].1 };
+            next[(h - first) as usize] = o;
+        }
+    }
+    let mut seen = vec![false; next.len()];
+    let mut loops = Vec::new();
+    for start in boundary {
+        if seen[(start - first) as usize] {
+            continue;
+        }
+        let mut lp = Vec::new();
+        let mut h = start;
+        while !seen[(h - first) as usize] {
+            seen[(h - first) as usize] = true;
+            lp.push(h);
+            h = next[(h - first) as usize];
+        }
+        loops.push(lp);
+    }
+    loops
 }
 
 /// Cuts a traced boundary loop at every input vertex it visits twice, into loops that

@@ -178,3 +178,4 @@ fn many_small_holes_close_together_on_a_sphere() {
     let si = self_intersections(&out);
     assert!(si.is_empty(), "{} self-intersecting pairs, e.g. {:?}", si.len(), &si[..si.len().min(3)]);
 }
+

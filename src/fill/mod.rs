@@ -593,6 +593,144 @@ struct Context<'a> {
     pierced: WordMap<u32, Pierced>,
 }
 
+impl<'a> Context<'a> {
+    /// The view shared by the fills of `holes` (found in `he`, the half-edge view of
+    /// `mesh`; `index` over `mesh`'s faces): each face's component and the holes whose
+    /// own loop passes through the mesh.
+    fn new(
+        mesh: &Mesh,
+        he: &'a HalfEdgeMesh,
+        holes: &[Hole],
+        index: TriangleIndex<'a>,
+        options: &FillOptions,
+    ) -> Context<'a> {
+        let mut face_component = vec![u32::MAX; mesh.triangles.len()];
+        for (f, &c) in he.face_components().0.iter().enumerate() {
+            face_component[he.input_face(f as u32) as usize] = c;
+        }
+        let component_faces: Vec<Vec<u32>> = if options.fill_pierced_loops {
+            let mut faces = vec![Vec::new(); he.face_components().1];
+            for (f, &c) in face_component.iter().enumerate() {
+                if c != u32::MAX {
+                    faces[c as usize].push(f as u32);
+                }
+            }
+            faces
+        } else {
+            Vec::new()
+        };
+        let pierced = holes
+            .par_iter()
+            .filter_map(|h| {
+                pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
+                    .map(|p| (h.half_edges[0], p))
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect();
+        Context {
+            he,
+            index,
+            adjacency: LoopAdjacency::new(mesh, holes),
+            face_component,
+            pierced,
+        }
+    }
+}
+
+/// Appends the patches to `mesh`, each patch's new vertices after the mesh's.
+fn stitch<'p>(mesh: &mut Mesh, patches: impl Iterator<Item = &'p Patch>) {
+    for patch in patches {
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend_from_slice(&patch.interior);
+        mesh.triangles
+            .extend(patch.triangles.iter().map(|t| t.map(|v| patch.global_vertex(v, base))));
+    }
+}
+
+/// Rounds of [`refill_against_stitched`] at most.
+const STITCHED_ROUNDS: usize = 4;
+
+/// Whether a hole was left open because its patch conflicted with another hole's.
+fn lost_conflict(report: &HoleReport) -> bool {
+    matches!(&report.status, HoleStatus::LeftOpen { reason }
+        if reason.starts_with(PATCH_CONFLICT) || reason.starts_with(EDGE_CONFLICT))
+}
+
+/// Fills again the holes (of `holes`, found in the mesh before stitching) whose patches
+/// lost a conflict with a neighbouring hole's, now against `out` with the winners
+/// stitched in: the loser's loop is still a hole of `out`, and its new patch is validated
+/// against the winners' triangles like against any mesh face. Losers that conflict among
+/// themselves go on to the next round, up to [`STITCHED_ROUNDS`]; the patches are
+/// appended to `out` and each refilled hole's note says so.
+fn refill_against_stitched(
+    out: &mut Mesh,
+    options: &FillOptions,
+    holes: &[Hole],
+    reports: &mut [HoleReport],
+) -> Result<()> {
+    for _ in 0..STITCHED_ROUNDS {
+        let losers: Vec<usize> = (0..reports.len()).filter(|&k| lost_conflict(&reports[k])).collect();
+        if losers.is_empty() {
+            return Ok(());
+        }
+        let view = View::build(out, false)?;
+        // a loop is known by its first directed edge, in input vertex ids
+        let key = |h: &Hole| (h.vertices[0], h.vertices[1 % h.vertices.len()]);
+        let mut by_key: Vec<((u32, u32), usize)> =
+            view.holes.iter().enumerate().map(|(i, h)| (key(h), i)).collect();
+        by_key.sort_unstable();
+        let found: Vec<(usize, usize)> = losers
+            .iter()
+            .filter_map(|&k| {
+                by_key
+                    .binary_search_by(|e| e.0.cmp(&key(&holes[k])))
+                    .ok()
+                    .map(|i| (k, by_key[i].1))
+            })
+            .collect();
+        let View {
+            he, holes: now, index, ..
+        } = view;
+        let ctx = Context::new(out, &he, &now, index, options);
+        let (mut round_reports, mut round_patches): (Vec<HoleReport>, Vec<Option<Patch>>) = found
+            .par_iter()
+            .map(|&(k, i)| fill_one(&ctx, options, k, &now[i]))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .unzip();
+        resolve_cross_conflicts(&ctx, &mut round_patches, &mut round_reports, &vec![0; found.len()]);
+        drop(ctx);
+        let mut progress = false;
+        for ((&(k, _), mut report), patch) in found.iter().zip(round_reports).zip(&round_patches) {
+            let why = match &reports[k].status {
+                HoleStatus::LeftOpen { reason } => reason.clone(),
+                _ => String::new(),
+            };
+            report.seconds += reports[k].seconds;
+            if patch.is_some() {
+                progress = true;
+                let note = format!("refilled after its neighbours' patches were stitched: the first patch {why}");
+                report.shape_note = Some(match report.shape_note.take() {
+                    Some(n) => format!("{note}; {n}"),
+                    None => note,
+                });
+            }
+            reports[k] = report;
+        }
+        stitch(out, round_patches.iter().flatten());
+        if !progress {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// The start of the reason of a hole whose patch intersects an earlier hole's patch.
+const PATCH_CONFLICT: &str = "patch intersects hole";
+/// The start of the reason of a hole whose patch adds an edge an earlier hole's adds.
+const EDGE_CONFLICT: &str = "adds an edge that hole";
+
 /// Why a patch failed validation, and the mesh face it hit if it intersects the mesh.
 struct Rejection {
     declined: Declined,
@@ -1557,7 +1695,7 @@ fn resolve_cross_conflicts(
             let (a, b) = (w[0].2 as usize, w[1].2 as usize);
             let (first, second) = if before(a, b) { (a, b) } else { (b, a) };
             rejected[second]
-                .get_or_insert(format!("adds an edge that hole {first}'s patch adds too"));
+                .get_or_insert(format!("{EDGE_CONFLICT} {first}'s patch adds too"));
         }
     }
     // only the triangles of patches whose bounding boxes overlap another's can conflict
@@ -1595,7 +1733,7 @@ fn resolve_cross_conflicts(
             }
         });
         if let Some(j) = hit {
-            rejected[k] = Some(format!("patch intersects hole {j}'s patch"));
+            rejected[k] = Some(format!("{PATCH_CONFLICT} {j}'s patch"));
         }
     }
     let mut dropped = Vec::new();
@@ -1745,37 +1883,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     let View {
         he, holes, index, ..
     } = view;
-    let mut face_component = vec![u32::MAX; mesh.triangles.len()];
-    for (f, &c) in he.face_components().0.iter().enumerate() {
-        face_component[he.input_face(f as u32) as usize] = c;
-    }
-    let component_faces: Vec<Vec<u32>> = if options.fill_pierced_loops {
-        let mut faces = vec![Vec::new(); he.face_components().1];
-        for (f, &c) in face_component.iter().enumerate() {
-            if c != u32::MAX {
-                faces[c as usize].push(f as u32);
-            }
-        }
-        faces
-    } else {
-        Vec::new()
-    };
-    let pierced = holes
-        .par_iter()
-        .filter_map(|h| {
-            pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
-                .map(|p| (h.half_edges[0], p))
-        })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .collect();
-    let ctx = Context {
-        he: &he,
-        index,
-        adjacency: LoopAdjacency::new(mesh, &holes),
-        face_component,
-        pierced,
-    };
+    let ctx = Context::new(mesh, &he, &holes, index, options);
     // the largest holes first, each taken by the next free thread (longest first keeps
     // the threads evenly loaded); results go back to hole order
     let mut order: Vec<usize> = (0..holes.len()).collect();
@@ -1791,13 +1899,11 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     let conflicted =
         resolve_cross_conflicts(&ctx, &mut patches, &mut reports, &vec![0; holes.len()]);
     refill_conflicts(&ctx, options, &holes, &mut patches, &mut reports, conflicted);
+    drop(ctx);
     // stitch: originals keep their indices and order
     let mut out = mesh.clone();
-    for patch in patches.iter().flatten() {
-        let base = out.positions.len() as u32;
-        out.positions.extend_from_slice(&patch.interior);
-        out.triangles.extend(patch.triangles.iter().map(|t| t.map(|v| patch.global_vertex(v, base))));
-    }
+    stitch(&mut out, patches.iter().flatten());
+    refill_against_stitched(&mut out, options, &holes, &mut reports)?;
     let report = FillReport {
         holes: reports,
         input_vertices: mesh.positions.len(),
@@ -1830,9 +1936,12 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
 /// fills cleanly stays open and its report says why; one whose loop itself passes through
 /// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is filled crossing only what its loop crosses
 /// ([`FillOptions::fill_pierced_loops`], the default), or left open at once without that
-/// option. The patches are
-/// stitched in hole order: the output starts with the input's vertices and triangles,
-/// unchanged, followed by the new ones. The output is the same for any thread count.
+/// option. A hole whose patch loses a conflict with a neighbouring hole's patch (they
+/// intersect, or add the same edge) is refilled with weaker fairings and, if it still
+/// conflicts, against the mesh with the winners stitched in (its note says so). The
+/// patches are stitched in hole order, those refilled against stitched ones after them:
+/// the output starts with the input's vertices and triangles, unchanged, followed by the
+/// new ones. The output is the same for any thread count.
 ///
 /// Pipeline of Liu, Burschka & Hirzinger, "Filling holes in triangular meshes in
 /// engineering" (water-tight repair); methods cited in their modules.
