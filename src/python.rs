@@ -235,6 +235,31 @@ fn fill_holes<'py>(
     Ok((v, f, report.to_json()))
 }
 
+/// Repairs a mesh; returns `(vertices, faces, report_json, vertex_map)`: `vertex_map[i]`
+/// is the input vertex of output vertex `i`, or -1 for a vertex a patch added.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, *, keep_borders=false, max_rounds=8, threads=None))]
+#[allow(clippy::type_complexity)]
+fn repair<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    keep_borders: bool,
+    max_rounds: usize,
+    threads: Option<usize>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, String, Bound<'py, PyArray1<i64>>)> {
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    let options = crate::RepairOptions { keep_borders, max_rounds, threads };
+    let (repaired, report) = run(py, move || crate::repair(&mesh, &options))?;
+    let (v, f) = mesh_to_arrays(py, &repaired)?;
+    let map: Vec<i64> = report
+        .vertex_map
+        .iter()
+        .map(|&w| if w == crate::INVALID { -1 } else { w as i64 })
+        .collect();
+    Ok((v, f, report.to_json(), PyArray1::from_vec(py, map)))
+}
+
 /// Number of pairs of faces that intersect other than along shared vertices or edges
 /// (`crate::self_intersections`), for the benchmark's breakage counts.
 #[pyfunction]
@@ -403,6 +428,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(detect_holes, m)?)?;
     m.add_function(wrap_pyfunction!(clean, m)?)?;
     m.add_function(wrap_pyfunction!(fill_holes, m)?)?;
+    m.add_function(wrap_pyfunction!(repair, m)?)?;
     m.add_function(wrap_pyfunction!(laplacian_triplets, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi_areas, m)?)?;
     m.add_function(wrap_pyfunction!(self_intersections, m)?)?;

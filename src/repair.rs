@@ -220,6 +220,7 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
     let mut face_origin: Vec<u32> = (0..cleaned.triangles.len() as u32).collect();
     let mut current = cleaned.clone();
     let mut round = 0;
+    let mut last_pairs;
     loop {
         let t = Instant::now();
         let (filled, fill_report) = fill_holes(&current, &fill_options)?;
@@ -240,7 +241,9 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
         if round == 0 {
             report.intersecting_pairs = pairs.len();
         }
-        if (pairs.is_empty() && declined.is_empty()) || round == options.max_rounds {
+        last_pairs = pairs.len();
+        let pinched = pinch_vertices(&current)?;
+        if (pairs.is_empty() && declined.is_empty() && pinched.is_empty()) || round == options.max_rounds {
             break;
         }
         round += 1;
@@ -252,6 +255,13 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
         }
         if !declined.is_empty() {
             widen_declined(&before_fill, &declined, &mut removal)?;
+        }
+        if !pinched.is_empty() {
+            for (f, t) in current.triangles.iter().enumerate() {
+                if removal[f] == Removal::Kept && t.iter().any(|v| pinched.binary_search(v).is_ok()) {
+                    removal[f] = Removal::Widening;
+                }
+            }
         }
         remove_isolated_faces(&current, &mut removal);
         remove_pieces_inside(&current, &mut removal, &mut report.pieces_removed_inside)?;
@@ -296,12 +306,14 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
         split_nonmanifold_vertices: true,
         remove_unreferenced_vertices: true,
     };
-    let (out, _, origin) = clean_mapped(&current, &finish)?;
+    let (out, finished, origin) = clean_mapped(&current, &finish)?;
     report.vertex_map = origin.iter().map(|&v| vertex_origin[v as usize]).collect();
     report.faces_removed =
         report.faces_removed_intersecting + report.faces_removed_widening + report.faces_removed_inside;
     report.area_removed_share = if total_area > 0.0 { removed_area / total_area } else { 0.0 };
-    describe_what_is_left(&out, options, &mut report)?;
+    // splitting a pinch vertex makes its fans' faces touch: count the pairs again
+    let pairs_left = if finished.nonmanifold_vertices_split > 0 { self_intersections(&out).len() } else { last_pairs };
+    describe_what_is_left(&out, options, pairs_left, &mut report)?;
     report.time("finish", t);
     report.output_vertices = out.positions.len();
     report.output_faces = out.triangles.len();
@@ -328,6 +340,22 @@ fn widen_declined(mesh: &Mesh, declined: &[usize], removal: &mut [Removal]) -> R
         }
     }
     Ok(())
+}
+
+/// The vertices of `mesh` whose faces form several fans (two parts touching at a point:
+/// their faces meet there, which counts as an intersection once the vertex is split),
+/// sorted.
+fn pinch_vertices(mesh: &Mesh) -> Result<Vec<u32>> {
+    let he = HalfEdgeMesh::build(mesh, NonManifoldPolicy::Split)?;
+    let mut pinched: Vec<u32> = (0..he.n_vertices() as u32)
+        .map(|v| he.original_vertex(v))
+        .enumerate()
+        .filter(|&(v, w)| v as u32 != w)
+        .map(|(_, w)| w)
+        .collect();
+    pinched.sort_unstable();
+    pinched.dedup();
+    Ok(pinched)
 }
 
 /// For every directed edge `(a, b)` of the faces still kept, sorted, with its face.
@@ -453,9 +481,15 @@ fn solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     2.0 * numerator.atan2(denominator)
 }
 
-/// Counts what the result still lacks (holes, non-manifold elements, intersections) into
-/// `report`, each with a line in [`RepairReport::left`].
-fn describe_what_is_left(out: &Mesh, options: &RepairOptions, report: &mut RepairReport) -> Result<()> {
+/// Counts what the result still lacks (holes, non-manifold elements, the
+/// `intersecting_pairs` found in it) into `report`, each with a line in
+/// [`RepairReport::left`].
+fn describe_what_is_left(
+    out: &Mesh,
+    options: &RepairOptions,
+    intersecting_pairs: usize,
+    report: &mut RepairReport,
+) -> Result<()> {
     let he = HalfEdgeMesh::build(out, NonManifoldPolicy::Split)?;
     let found = he.report();
     report.nonmanifold_left = found.nonmanifold_edges + found.inconsistent_edges + found.nonmanifold_vertices;
@@ -480,7 +514,7 @@ fn describe_what_is_left(out: &Mesh, options: &RepairOptions, report: &mut Repai
             if holes.len() > 5 { ", …" } else { "" }
         ));
     }
-    report.intersections_left = self_intersections(out).len();
+    report.intersections_left = intersecting_pairs;
     if report.intersections_left > 0 {
         report.left.push(format!(
             "{} self-intersecting face pair(s) still there after {} round(s) (max_rounds)",

@@ -45,7 +45,7 @@ def test_clean_writes_mesh_and_report(holed_ply, tmp_path):
     assert report["clean"]["output_faces"] == 48
 
 
-@pytest.mark.parametrize("command", [[], ["holes"], ["clean"], ["fill"], ["demo"]])
+@pytest.mark.parametrize("command", [[], ["holes"], ["clean"], ["fill"], ["repair"], ["demo"]])
 def test_help(command):
     r = run_cli(*command, "--help")
     assert r.returncode == 0
@@ -80,11 +80,11 @@ def _bad_inputs(tmp_path):
     return cases
 
 
-@pytest.mark.parametrize("command", ["holes", "clean", "fill"])
+@pytest.mark.parametrize("command", ["holes", "clean", "fill", "repair"])
 def test_bad_inputs_fail_in_one_line_without_output(tmp_path, command):
     for what, path in _bad_inputs(tmp_path).items():
         out = tmp_path / f"out-{command}.ply"
-        extra = ["-o", out] if command in ("clean", "fill") else []
+        extra = ["-o", out] if command in ("clean", "fill", "repair") else []
         r = run_cli(command, path, *extra)
         assert r.returncode == 2, (what, r.returncode, r.stderr)
         lines = r.stderr.strip().splitlines()

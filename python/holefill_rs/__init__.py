@@ -4,6 +4,7 @@
 >>> report = hf.detect_holes((vertices, faces))          # doctest: +SKIP
 >>> cleaned, clean_report = hf.clean(trimesh_mesh)       # doctest: +SKIP
 >>> filled, fill_report = hf.fill_holes(trimesh_mesh)     # doctest: +SKIP
+>>> solid, repair_report = hf.repair(trimesh_mesh)        # doctest: +SKIP
 """
 
 from ._core import __version__
@@ -16,11 +17,13 @@ from .api import (
     HoleFill,
     HoleReport,
     NonManifoldSummary,
+    RepairReport,
     clean,
     detect_holes,
     fill_holes,
     laplacian,
     mass_matrix,
+    repair,
 )
 from .errors import MeshError
 from .io import load_mesh, save_mesh
@@ -36,11 +39,13 @@ __all__ = [
     "HoleReport",
     "MeshError",
     "NonManifoldSummary",
+    "RepairReport",
     "clean",
     "detect_holes",
     "fill_holes",
     "laplacian",
     "load_mesh",
     "mass_matrix",
+    "repair",
     "save_mesh",
 ]

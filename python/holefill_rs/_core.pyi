@@ -55,6 +55,19 @@ def fill_holes(
     of the report has ``refined``, ``fairing`` and ``shape_note`` (why a finished patch was
     dropped for a less finished one, or null)."""
 
+def repair(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    *,
+    keep_borders: bool = False,
+    max_rounds: int = 8,
+    threads: Optional[int] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str, npt.NDArray[np.int64]]:
+    """Repaired ``(vertices, faces, report_json, vertex_map)``: closed (but for outer
+    borders with ``keep_borders``), manifold, oriented, without self-intersecting face
+    pairs where the report's ``left`` is empty. ``vertex_map[i]`` is the input vertex of
+    output vertex ``i``, or -1 for a vertex a patch added."""
+
 def laplacian_triplets(
     vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]
 ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]:

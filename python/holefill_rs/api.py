@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -333,6 +333,71 @@ def fill_holes(
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])
     return like(mesh, v, f), FillReport(**data)
+
+
+@dataclass
+class RepairReport:
+    """Result of :func:`repair`. ``faces_removed`` faces of the cleaned input were removed
+    (``faces_removed_intersecting`` that intersect another face, ``faces_removed_widening``
+    to widen a hole the engine declined or left isolated, ``faces_removed_inside`` in
+    ``pieces_removed_inside`` pieces left wholly inside another part), ``area_removed_share``
+    of its area; ``rounds`` of removal and refilling ran and ``holes_filled`` holes were
+    filled. ``left`` says what is still wrong and why (empty: closed, manifold, oriented,
+    no self-intersection); ``stages`` has the seconds per stage. ``vertex_map[i]`` is the
+    input vertex of output vertex ``i``, or -1 for a vertex a patch added."""
+
+    input_vertices: int
+    input_faces: int
+    output_vertices: int
+    output_faces: int
+    intersecting_pairs: int
+    faces_removed: int
+    faces_removed_intersecting: int
+    faces_removed_widening: int
+    faces_removed_inside: int
+    pieces_removed_inside: int
+    area_removed_share: float
+    rounds: int
+    holes_filled: int
+    holes_left: int
+    intersections_left: int
+    nonmanifold_left: int
+    left: list
+    stages: dict
+    seconds: float
+    clean: CleanReport
+    vertex_map: np.ndarray
+
+    @property
+    def is_clean(self) -> bool:
+        """Whether nothing is left: closed, manifold, oriented, free of self-intersections."""
+        return not self.left
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready dictionary (without the vertex map)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "clean")}
+        d["clean"] = self.clean.to_dict()
+        return d
+
+
+def repair(
+    mesh: MeshLike, *, keep_borders: bool = False, max_rounds: int = 8, threads: Optional[int] = None
+) -> Tuple[MeshLike, RepairReport]:
+    """Repairs ``mesh`` into a clean solid and returns ``(repaired, report)``: cleaned,
+    filled, every self-intersecting face pair resolved by removing the faces involved (and
+    pieces left wholly inside another part) and filling the holes that opens, again until
+    the mesh is closed (but for the outer borders with ``keep_borders``), manifold,
+    consistently oriented and has no self-intersection, or ``max_rounds`` rounds are done.
+    Original vertices never move; every original face that takes no part in an
+    intersection is kept, but for those the report counts."""
+    if max_rounds < 0:
+        raise MeshError(f"invalid option max_rounds: {max_rounds} is negative")
+    vertices, faces = as_arrays(mesh)
+    v, f, raw, vertex_map = _core.repair(vertices, faces, keep_borders=bool(keep_borders),
+                                         max_rounds=int(max_rounds), threads=threads)
+    data = json.loads(raw)
+    data["clean"] = CleanReport(**data["clean"])
+    return like(mesh, v, f), RepairReport(**data, vertex_map=vertex_map)
 
 
 def _scipy_sparse():

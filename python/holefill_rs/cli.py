@@ -200,6 +200,35 @@ def cmd_fill(args, console: Console) -> int:
     return EXIT_HOLES_LEFT_OPEN if args.strict and report.left_open else 0
 
 
+def cmd_repair(args, console: Console) -> int:
+    """``holefill repair IN -o OUT [--report R.json] [--keep-borders] [--strict] ...``."""
+    from . import api, io
+
+    _check_output_path(args.output)
+    with console.stage("reading", 1, 3):
+        mesh = io.load_mesh(args.input)
+    with console.stage("repairing", 2, 3):
+        (vertices, faces), report = api.repair(mesh, keep_borders=args.keep_borders, max_rounds=args.max_rounds,
+                                               threads=args.threads)
+    with console.stage("writing", 3, 3):
+        io.save_mesh(args.output, vertices, faces)
+        if args.report:
+            write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
+    r = report
+    console.info(
+        f"{args.input}: {r.input_faces} -> {r.output_faces} faces; {r.intersecting_pairs} self-intersecting pair(s) "
+        f"found, {r.faces_removed} face(s) removed ({100 * r.area_removed_share:.3g}% of the area; "
+        f"{r.faces_removed_intersecting} intersecting, {r.faces_removed_widening} widening, {r.faces_removed_inside} "
+        f"in {r.pieces_removed_inside} piece(s) inside another), {r.holes_filled} hole(s) filled in {r.rounds} "
+        f"round(s); wrote {args.output}"
+    )
+    for stage, seconds in r.stages.items():
+        console.debug(f"  {stage}: {seconds:.3f} s")
+    for line in r.left:
+        console.info(f"  left: {line}")
+    return EXIT_HOLES_LEFT_OPEN if args.strict and r.left else 0
+
+
 def _index_list(text: str) -> List[int]:
     try:
         values = [int(t) for t in text.split(",") if t.strip()]
@@ -380,6 +409,24 @@ def build_parser() -> argparse.ArgumentParser:
                         "filled, their patches crossing only what the loop crosses)")
     p.add_argument("--strict", action="store_true", help="exit with status 3 when a hole is left open")
     p.set_defaults(func=cmd_fill)
+
+    p = sub.add_parser("repair", parents=[common], help="repair a mesh into a clean solid",
+                       description="Clean, fill, resolve every self-intersection (remove the faces that "
+                                   "intersect and fill the holes that leaves) and fill again, until the mesh is "
+                                   "closed, manifold, consistently oriented and free of self-intersections. "
+                                   "Original vertices never move; only faces that take part in an intersection "
+                                   "are removed, and those the report counts (widened holes, pieces left inside "
+                                   "another part).")
+    p.add_argument("input", metavar="IN", help="mesh file")
+    p.add_argument("-o", "--output", metavar="OUT", required=True, help="output mesh file")
+    p.add_argument("--report", metavar="R.json", help="write a JSON report: removed faces, rounds, holes, stages")
+    p.add_argument("--keep-borders", action="store_true", help="leave the outer border of each open surface open")
+    p.add_argument("--max-rounds", type=_positive_int, default=8, metavar="N",
+                   help="rounds of removing and refilling at most (default 8)")
+    p.add_argument("--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 3 when anything is left (a hole, a self-intersection)")
+    p.set_defaults(func=cmd_repair)
 
     p = sub.add_parser("clean", parents=[common], help="clean a mesh (weld, orient, remove illegal parts)",
                        description="Clean a mesh: weld duplicate vertices, remove degenerate and duplicate "
