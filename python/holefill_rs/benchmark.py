@@ -1311,6 +1311,10 @@ def run(
     write_report(report, rows=rows, scaling=scaling_rows, names=names, skipped=skipped, tool_info=tool_info,
                  profile=profile, command=cmd, started=started, notes=notes, plots=plots, machine=machine,
                  quick=quick)
+    from . import bench_repair
+
+    with report.open("a") as fh:
+        fh.write("\n".join(bench_repair.section(profile.open_models, models, log, quick=quick)) + "\n")
     raw = dict(machine=machine, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
                                                        for k, v in profile.__dict__.items()},
                skipped=skipped, tools=tool_info, rows=rows, scaling=scaling_rows)
