@@ -117,7 +117,7 @@ impl RepairReport {
     pub fn to_json(&self) -> String {
         let clean: Vec<String> = self.clean.counts().iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
         let stages: Vec<String> = self.stages.iter().map(|(n, s)| format!("\"{n}\":{s}")).collect();
-        let left: Vec<String> = self.left.iter().map(|l| format!("{l:?}")).collect();
+        let left: Vec<String> = self.left.iter().map(|l| crate::fill::json_string(l)).collect();
         format!(
             "{{\"input_vertices\":{},\"input_faces\":{},\"output_vertices\":{},\"output_faces\":{},\"intersecting_pairs\":{},\"faces_removed\":{},\"faces_removed_intersecting\":{},\"faces_removed_widening\":{},\"faces_removed_inside\":{},\"pieces_removed_inside\":{},\"area_removed_share\":{},\"rounds\":{},\"holes_filled\":{},\"holes_left\":{},\"intersections_left\":{},\"nonmanifold_left\":{},\"left\":[{}],\"stages\":{{{}}},\"seconds\":{},\"clean\":{{{}}}}}",
             self.input_vertices,
