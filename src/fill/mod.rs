@@ -675,8 +675,13 @@ fn refill_against_stitched(
             return Ok(());
         }
         let view = View::build(out, false)?;
-        // a loop is known by its first directed edge, in input vertex ids
-        let key = |h: &Hole| (h.vertices[0], h.vertices[1 % h.vertices.len()]);
+        // a loop is known by the directed edge from its smallest vertex, in input vertex
+        // ids (the stitched view may start it elsewhere)
+        let key = |h: &Hole| {
+            let n = h.vertices.len();
+            let (i, &v) = h.vertices.iter().enumerate().min_by_key(|e| e.1).expect("a loop has vertices");
+            (v, h.vertices[(i + 1) % n])
+        };
         let mut by_key: Vec<((u32, u32), usize)> =
             view.holes.iter().enumerate().map(|(i, h)| (key(h), i)).collect();
         by_key.sort_unstable();
