@@ -1,6 +1,6 @@
 //! holefill: hole filling and mesh repair for triangle meshes from 3D scans and CAD.
 //!
-//! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → …`; each stage is
+//! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → repair → …`; each stage is
 //! one module with one public function. See `README.md` for the whole pipeline.
 
 // `!(x > 0.0)` is meant: it is true for NaN too, which is what the checks want
@@ -19,6 +19,7 @@ pub mod intersect;
 pub mod io;
 pub mod mesh;
 pub mod refine;
+pub mod repair;
 
 #[cfg(feature = "python")]
 mod python;
@@ -32,5 +33,6 @@ pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
 pub use refine::refine_patch;
+pub use repair::{repair, RepairOptions, RepairReport};
 pub use holes::{detect_holes, Hole, SizeClass};
 pub use mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, NonManifoldReport, INVALID};

@@ -45,7 +45,7 @@ def test_clean_writes_mesh_and_report(holed_ply, tmp_path):
     assert report["clean"]["output_faces"] == 48
 
 
-@pytest.mark.parametrize("command", [[], ["holes"], ["clean"], ["fill"], ["demo"]])
+@pytest.mark.parametrize("command", [[], ["holes"], ["clean"], ["fill"], ["repair"], ["demo"]])
 def test_help(command):
     r = run_cli(*command, "--help")
     assert r.returncode == 0
@@ -80,11 +80,11 @@ def _bad_inputs(tmp_path):
     return cases
 
 
-@pytest.mark.parametrize("command", ["holes", "clean", "fill"])
+@pytest.mark.parametrize("command", ["holes", "clean", "fill", "repair"])
 def test_bad_inputs_fail_in_one_line_without_output(tmp_path, command):
     for what, path in _bad_inputs(tmp_path).items():
         out = tmp_path / f"out-{command}.ply"
-        extra = ["-o", out] if command in ("clean", "fill") else []
+        extra = ["-o", out] if command in ("clean", "fill", "repair") else []
         r = run_cli(command, path, *extra)
         assert r.returncode == 2, (what, r.returncode, r.stderr)
         lines = r.stderr.strip().splitlines()
@@ -149,14 +149,18 @@ def test_fill_writes_closed_mesh_and_report(holed_ply, tmp_path):
     assert len(left) == 1 and left[0].is_outer_border
 
 
-def test_fill_pierced_flag_closes_the_teapot(tmp_path):
+def test_fill_closes_the_teapot_and_keep_pierced_leaves_its_handle_end_open(tmp_path):
     out, rep = tmp_path / "teapot.ply", tmp_path / "fill.json"
-    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep, "--fill-pierced")
+    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep)
     assert r.returncode == 0, r.stderr
     report = json.loads(rep.read_text())
     assert [h["status"] for h in report["holes"]] == ["filled"] * 6
     assert sum(h["crossing"] is not None for h in report["holes"]) == 1
     assert len(hf.detect_holes(hf.load_mesh(str(out)))) == 0
+    r = run_cli("fill", shared_model_path("teapot.obj"), "-o", out, "--report", rep, "--keep-pierced", "--strict")
+    assert r.returncode == 3, r.stderr
+    report = json.loads(rep.read_text())
+    assert sorted(h["status"] for h in report["holes"]) == ["filled"] * 5 + ["left_open"]
 
 
 def test_fill_options_are_checked(holed_ply, tmp_path):

@@ -4,6 +4,7 @@
 >>> report = hf.detect_holes((vertices, faces))          # doctest: +SKIP
 >>> cleaned, clean_report = hf.clean(trimesh_mesh)       # doctest: +SKIP
 >>> filled, fill_report = hf.fill_holes(trimesh_mesh)     # doctest: +SKIP
+>>> solid, repair_report = hf.repair(trimesh_mesh)        # doctest: +SKIP
 
 The names below are loaded on first use (PEP 562), so that ``import holefill_rs`` and
 ``holefill --help`` stay fast: numpy comes with the first function, trimesh only when a
@@ -17,8 +18,8 @@ from .errors import MeshError
 _LAZY = {
     **{name: "api" for name in (
         "FAIRINGS", "FILL_METHODS", "CleanReport", "FillReport", "Hole", "HoleFill", "HoleReport",
-        "NonManifoldSummary", "clean", "detect_holes", "fill_holes", "harmonic_interpolation", "laplacian",
-        "mass_matrix",
+        "NonManifoldSummary", "RepairReport", "clean", "detect_holes", "fill_holes", "harmonic_interpolation", "laplacian",
+        "mass_matrix", "repair",
     )},
     "Attributes": "attributes",
     "AttributeReport": "carry",
@@ -46,7 +47,7 @@ TYPE_CHECKING = False  # (not typing's: importing typing would cost more than th
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
     from .api import (  # noqa: F401
         FAIRINGS, FILL_METHODS, CleanReport, FillReport, Hole, HoleFill, HoleReport, NonManifoldSummary,
-        clean, detect_holes, fill_holes, harmonic_interpolation, laplacian, mass_matrix,
+        RepairReport, clean, detect_holes, fill_holes, harmonic_interpolation, laplacian, mass_matrix, repair,
     )
     from .attributes import Attributes  # noqa: F401
     from .carry import AttributeReport  # noqa: F401

@@ -58,7 +58,7 @@ def fill_holes(
     refine: bool = True,
     density: float = 1.0,
     clean_first: bool = False,
-    fill_pierced_loops: bool = False,
+    fill_pierced_loops: bool = True,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str]:
     """Filled ``(vertices, faces, report_json)``: the input's vertices and faces first
     (cleaned non-destructively first with ``clean_first``; the report's ``clean`` says
@@ -67,6 +67,19 @@ def fill_holes(
     ``refine``) and faired with ``fair``: triharmonic, biharmonic, harmonic, implicit or none. Each hole
     of the report has ``refined``, ``fairing`` and ``shape_note`` (why a finished patch was
     dropped for a less finished one, or null)."""
+
+def repair(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    *,
+    keep_borders: bool = False,
+    max_rounds: int = 8,
+    threads: Optional[int] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str, npt.NDArray[np.int64]]:
+    """Repaired ``(vertices, faces, report_json, vertex_map)``: closed (but for outer
+    borders with ``keep_borders``), manifold, oriented, without self-intersecting face
+    pairs where the report's ``left`` is empty. ``vertex_map[i]`` is the input vertex of
+    output vertex ``i``, or -1 for a vertex a patch added."""
 
 def laplacian_triplets(
     vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]

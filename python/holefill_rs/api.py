@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -340,8 +340,8 @@ class HoleFill:
     not used (``None`` for the one used).
     ``refined`` and ``fairing`` say how the stitched patch was finished; ``shape_note`` says
     why it is less refined or faired than asked (a finished patch failed validation);
-    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross (with
-    ``fill_pierced_loops``)."""
+    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross
+    (``fill_pierced_loops``, the default)."""
 
     index: int
     boundary_edges: int
@@ -400,7 +400,7 @@ def fill_holes(
     fair: str = "triharmonic",
     refine: bool = True,
     density: float = 1.0,
-    fill_pierced_loops: bool = False,
+    fill_pierced_loops: bool = True,
     attributes: Optional[Attributes] = None,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
@@ -428,10 +428,11 @@ def fill_holes(
     (cleaned) input's vertices and faces, unchanged and in order, followed by the patches'.
 
     A hole whose own loop passes through a face of the mesh (a tube end stuck through a
-    wall, an eye rim through the eyeball) cannot be closed without an intersection, so it
-    is left open by default. With ``fill_pierced_loops`` it is filled too, its patch
-    crossing only the other parts that the loop passes through and the faces of its own
-    part that it passes through; the hole's ``crossing`` says so.
+    wall, an eye rim through the eyeball) cannot be closed without extending the
+    intersection the input already has there. By default (``fill_pierced_loops=True``) it
+    is filled, its patch crossing only the other parts that the loop passes through and the
+    faces of its own part that it passes through; the hole's ``crossing`` says so. With
+    ``fill_pierced_loops=False`` such holes are left open with that reason.
 
     Attributes (a ``(vertices, faces, attributes)`` triple, ``attributes=``, or a
     ``trimesh.Trimesh``'s colours or texture coordinates) come back with the result: the
@@ -481,6 +482,71 @@ def _changes_the_mesh(report: CleanReport) -> bool:
                 report.faces_flipped, report.faces_removed_for_illegal_edges, report.faces_removed_non_orientable,
                 report.faces_removed_small_components, report.vertices_added_by_split,
                 report.unreferenced_vertices_removed))
+
+
+@dataclass
+class RepairReport:
+    """Result of :func:`repair`. ``faces_removed`` faces of the cleaned input were removed
+    (``faces_removed_intersecting`` that intersect another face, ``faces_removed_widening``
+    to widen a hole the engine declined or left isolated, ``faces_removed_inside`` in
+    ``pieces_removed_inside`` pieces left wholly inside another part), ``area_removed_share``
+    of its area; ``rounds`` of removal and refilling ran and ``holes_filled`` holes were
+    filled. ``left`` says what is still wrong and why (empty: closed, manifold, oriented,
+    no self-intersection); ``stages`` has the seconds per stage. ``vertex_map[i]`` is the
+    input vertex of output vertex ``i``, or -1 for a vertex a patch added."""
+
+    input_vertices: int
+    input_faces: int
+    output_vertices: int
+    output_faces: int
+    intersecting_pairs: int
+    faces_removed: int
+    faces_removed_intersecting: int
+    faces_removed_widening: int
+    faces_removed_inside: int
+    pieces_removed_inside: int
+    area_removed_share: float
+    rounds: int
+    holes_filled: int
+    holes_left: int
+    intersections_left: int
+    nonmanifold_left: int
+    left: list
+    stages: dict
+    seconds: float
+    clean: CleanReport
+    vertex_map: np.ndarray
+
+    @property
+    def is_clean(self) -> bool:
+        """Whether nothing is left: closed, manifold, oriented, free of self-intersections."""
+        return not self.left
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready dictionary (without the vertex map)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "clean")}
+        d["clean"] = self.clean.to_dict()
+        return d
+
+
+def repair(
+    mesh: MeshLike, *, keep_borders: bool = False, max_rounds: int = 8, threads: Optional[int] = None
+) -> Tuple[MeshLike, RepairReport]:
+    """Repairs ``mesh`` into a clean solid and returns ``(repaired, report)``: cleaned,
+    filled, every self-intersecting face pair resolved by removing the faces involved (and
+    pieces left wholly inside another part) and filling the holes that opens, again until
+    the mesh is closed (but for the outer borders with ``keep_borders``), manifold,
+    consistently oriented and has no self-intersection, or ``max_rounds`` rounds are done.
+    Original vertices never move; every original face that takes no part in an
+    intersection is kept, but for those the report counts."""
+    if max_rounds < 0:
+        raise MeshError(f"invalid option max_rounds: {max_rounds} is negative")
+    vertices, faces = as_arrays(mesh)
+    v, f, raw, vertex_map = _core.repair(vertices, faces, keep_borders=bool(keep_borders),
+                                         max_rounds=int(max_rounds), threads=threads)
+    data = json.loads(raw)
+    data["clean"] = CleanReport(**data["clean"])
+    return like(mesh, v, f), RepairReport(**data, vertex_map=vertex_map)
 
 
 def _scipy_sparse():
