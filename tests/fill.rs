@@ -768,6 +768,51 @@ fn the_outline_of_a_flat_sheet_closes_with_a_pillow_behind_it() {
     assert_eq!((report.excluded(), kept), (1, m));
 }
 
+/// The height of the wavy sheet of [`wavy_sheet`] over `(x, y)`.
+fn wave(x: f64, y: f64) -> f64 {
+    0.05 * (6.0 * x).sin() * (5.0 * y).cos()
+}
+
+/// An open height-field sheet over the unit square, `n × n` quads facing +z: its only loop
+/// is its outline of `4 n` edges.
+fn wavy_sheet(n: usize) -> Mesh {
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let h = 1.0 / n as f64;
+    let positions = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| [i as f64 * h, j as f64 * h, wave(i as f64 * h, j as f64 * h)]))
+        .collect();
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    mesh(positions, triangles)
+}
+
+#[test]
+fn the_outline_of_a_wavy_sheet_closes_with_a_refined_faired_pillow_behind_it() {
+    // no face beside the outline lies in one plane, but all face away from the patch: the
+    // inflated patches come first, and the outline closes refined and faired
+    let m = wavy_sheet(50);
+    let (out, report) = fill_holes(&m, &FillOptions::default()).unwrap();
+    let h = &report.holes[0];
+    assert_eq!((report.holes.len(), report.filled()), (1, 1), "{:?}", h.tried);
+    assert_eq!(h.boundary_edges, 200);
+    let note = h.shape_note.as_deref().unwrap_or("");
+    assert!(note.contains("inflated outward") && note.contains("bounds a sheet"), "{note}");
+    assert!(h.refined && h.fairing != holefill::Fairing::None, "{h:?}");
+    assert!(h.tried.iter().all(|a| a.inflated), "{:?}", h.tried);
+    assert_closed_clean(&m, &out, 2, "wavy pillow");
+    // behind the sheet: below it wherever it is, and about as dense as the sheet
+    let points = new_points(&m, &out);
+    assert!(points.iter().all(|p| p.z <= wave(p.x, p.y) + 1e-9), "the pillow lies behind the sheet");
+    assert!(points.iter().any(|p| p.z < wave(p.x, p.y) - 0.02));
+    let added = out.triangles.len() - m.triangles.len();
+    assert!(added > m.triangles.len() / 2 && added < 2 * m.triangles.len(), "{added} new faces");
+}
+
 #[test]
 fn a_loop_that_passes_through_the_mesh_is_left_open_with_that_reason() {
     // a needle through the loop edge (2, 2)–(3, 2) of a square hole

@@ -1009,24 +1009,37 @@ fn bounds_flat_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
     lp.face_normals.iter().all(|n| n.dot(normal) < -0.999)
 }
 
+/// Why the inflated patches of a loop that [`bounds_sheet`] are tried before its plain ones.
+pub const SHEET: &str =
+    "the faces beside the loop face away from the patch over the hole (it bounds a sheet): a plain patch would have to turn back onto them";
+
+/// Whether every face beside the loop faces against the patch normal: the surface turns
+/// back over the hole at every loop edge, as along the outline of a sheet (a height field,
+/// flat or curved), where a plain patch lies on or across the sheet and a pillow behind it
+/// is the likely fill. Measured on a wavy height-field grid: its plain patches all fold
+/// onto the sheet or cross it, its CDT pillow validates.
+fn bounds_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
+    lp.face_normals.iter().all(|n| n.dot(normal) < 0.0)
+}
+
 /// Loops up to this many edges are filled by minimum weight first.
 const SMALL_HOLE_EDGES: usize = 16;
 
 /// The methods `auto` tries on a hole, in order: minimum weight first for small holes,
 /// CDT for flat projectable ones, the advancing front for curved projectable ones, and
 /// splitting for loops that do not project; the others follow as fallbacks. The outline
-/// of a flat sheet counts as flat and projectable (its patch is inflated behind the sheet,
-/// and a CDT pillow is the lowest and quickest to validate).
-/// `lp` is the hole's loop (`None` where it has none) and `flat_sheet` whether it bounds a
-/// flat sheet ([`bounds_flat_sheet`]).
-fn auto_methods(hole: &Hole, lp: Option<&HoleLoop>, flat_sheet: bool) -> Vec<FillMethod> {
+/// of a sheet counts as flat and projectable (its patch is inflated behind the sheet, and
+/// a CDT pillow is the lowest and quickest to validate).
+/// `lp` is the hole's loop (`None` where it has none) and `sheet` whether it bounds a
+/// sheet ([`bounds_sheet`]).
+fn auto_methods(hole: &Hole, lp: Option<&HoleLoop>, sheet: bool) -> Vec<FillMethod> {
     use FillMethod::*;
     let normal = DVec3::from_array(hole.normal);
     let projectable = hole.projection_is_simple
-        && (flat_sheet || lp.is_some_and(|lp| ring_agrees_with_plane(lp, normal)));
+        && (sheet || lp.is_some_and(|lp| ring_agrees_with_plane(lp, normal)));
     if hole.edge_count() <= SMALL_HOLE_EDGES {
         vec![MinWeight, Cdt, Afm, Split]
-    } else if projectable && hole.planarity <= FLAT_PLANARITY {
+    } else if projectable && (sheet || hole.planarity <= FLAT_PLANARITY) {
         vec![Cdt, Afm, Split, MinWeight]
     } else if projectable {
         vec![Afm, Cdt, Eafm, Split, MinWeight]
@@ -1114,35 +1127,122 @@ fn fill_one(
         report.crossing = Some(pierced.crossing.clone());
     }
     let lp = HoleLoop::new(ctx.he, hole).ok();
+    let normal = DVec3::from_array(hole.normal);
     // the flat patches of a flat sheet's outline would lie on the sheet: only inflated ones
-    let flat_sheet = lp
-        .as_ref()
-        .is_some_and(|lp| bounds_flat_sheet(lp, DVec3::from_array(hole.normal)));
+    let flat_sheet = lp.as_ref().is_some_and(|lp| bounds_flat_sheet(lp, normal));
+    // the outline of a curved sheet: inflated ones first, the plain ones after them
+    let sheet = !flat_sheet && lp.as_ref().is_some_and(|lp| bounds_sheet(lp, normal));
     let methods = if options.method == FillMethod::Auto {
-        auto_methods(hole, lp.as_ref(), flat_sheet)
+        auto_methods(hole, lp.as_ref(), flat_sheet || sheet)
     } else {
         vec![options.method]
     };
+    let mut raw = RawPatches::default();
     // the method, its patch, how it is shaped and whether it is inflated
     let mut result: Option<(FillMethod, Patch, Shaping, bool)> = None;
+    let mut last_reason = String::new();
+    let mut crossed_part = None;
+    let mut inflated_failure = None;
+    if flat_sheet || sheet {
+        last_reason = if flat_sheet { FLAT_SHEET } else { SHEET }.to_string();
+        match fill_inflated(ctx, options, hole, &methods, &mut raw, &mut report.tried) {
+            Ok(found) => result = Some(found),
+            Err(reason) => inflated_failure = Some(reason),
+        }
+    }
+    if result.is_none() && !flat_sheet {
+        let plain = fill_plain(ctx, options, hole, &methods, &mut raw, &mut report.tried);
+        match plain {
+            Ok((method, patch, shaping)) => result = Some((method, patch, shaping, false)),
+            Err((reason, part)) => {
+                last_reason = reason;
+                crossed_part = part;
+            }
+        }
+    }
+    if result.is_none() && inflated_failure.is_none() {
+        match fill_inflated(ctx, options, hole, &methods, &mut raw, &mut report.tried) {
+            Ok(found) => result = Some(found),
+            Err(reason) => inflated_failure = Some(reason),
+        }
+    }
+    let result = match (result, inflated_failure) {
+        (Some((method, patch, mut shaping, inflated)), _) => {
+            if inflated {
+                shaping.note = shaping
+                    .note
+                    .map(|note| format!("{note}; without inflation: {last_reason}"));
+            }
+            report.record_fill(method, inflated, &patch, shaping);
+            Some(patch)
+        }
+        (None, inflated) => {
+            let inflated = inflated.unwrap_or_default();
+            let reason = match crossed_part {
+                Some(c) => format!("{CROSSES_OTHER_PART} {c} ({last_reason}; {inflated})"),
+                None => format!("{last_reason}; {inflated}"),
+            };
+            report.status = HoleStatus::LeftOpen { reason };
+            None
+        }
+    };
+    report.seconds = started.elapsed().as_secs_f64();
+    (report, result)
+}
+
+/// The patch of each method for one hole, made on first use and shared by its plain and
+/// inflated attempts.
+#[derive(Default)]
+struct RawPatches {
+    made: Vec<(FillMethod, std::result::Result<Patch, Declined>)>,
+}
+
+impl RawPatches {
+    fn get(
+        &mut self,
+        ctx: &Context<'_>,
+        method: FillMethod,
+        hole: &Hole,
+    ) -> std::result::Result<Patch, Declined> {
+        if let Some((_, made)) = self.made.iter().find(|(m, _)| *m == method) {
+            return made.clone();
+        }
+        let made = run_method(ctx, method, hole);
+        self.made.push((method, made.clone()));
+        made
+    }
+}
+
+/// The plain attempts of [`fill_one`]: each method's patch refined and faired
+/// ([`shape_patch`]) in order until one validates finished; else the first that validates
+/// less finished. A patch rejected for crossing another part of the mesh ends the plain
+/// attempts: fairing decides where a patch lies, not the method's triangulation, so the
+/// other methods' patches across the same opening cross that part too (the inflated
+/// attempts may clear it). Every declined attempt is added to `tried`; a failure is the
+/// reason of the last try and the part crossed.
+fn fill_plain(
+    ctx: &Context<'_>,
+    options: &FillOptions,
+    hole: &Hole,
+    methods: &[FillMethod],
+    raw: &mut RawPatches,
+    tried: &mut Vec<MethodAttempt>,
+) -> std::result::Result<(FillMethod, Patch, Shaping), (String, Option<u32>)> {
     let mut fallback: Option<(FillMethod, Patch, Shaping)> = None;
     let mut last_reason = String::new();
     let mut crossed_part = None;
-    if flat_sheet {
-        last_reason = FLAT_SHEET.to_string();
-    }
-    for &method in methods.iter().filter(|_| !flat_sheet) {
-        let outcome = run_method(ctx, method, hole)
+    for &method in methods {
+        let outcome = raw
+            .get(ctx, method, hole)
             .map_err(Rejection::from)
             .and_then(|patch| shape_patch(ctx, options, hole, patch));
         match outcome {
             Ok((patch, shaping)) if shaping.is_finished(options) => {
-                result = Some((method, patch, shaping, false));
-                break;
+                return Ok((method, patch, shaping));
             }
             Ok((patch, shaping)) => {
                 // a less finished patch of this method; a later method may shape fully
-                report.tried.push(MethodAttempt {
+                tried.push(MethodAttempt {
                     method,
                     inflated: false,
                     declined: Some(format!(
@@ -1157,50 +1257,29 @@ fn fill_one(
                 mesh_face,
             }) => {
                 last_reason = format!("{}: {}", method.name(), declined.reason);
-                report.tried.push(MethodAttempt {
+                tried.push(MethodAttempt {
                     method,
                     inflated: false,
                     declined: Some(declined.reason),
                 });
                 let part = mesh_face.and_then(|f| ctx.face_component.get(f as usize).copied());
                 if let Some(c) = part.filter(|&c| c as usize != hole.component && c != u32::MAX) {
-                    crossed_part.get_or_insert(c);
+                    crossed_part = Some(c);
+                    break;
                 }
             }
         }
     }
-    if result.is_none() {
-        if let Some((method, patch, shaping)) = fallback {
+    match fallback {
+        Some((method, patch, shaping)) => {
             // the kept fallback becomes the last attempt, the one used
-            if let Some(k) = report.tried.iter().position(|a| a.method == method) {
-                report.tried.remove(k);
+            if let Some(k) = tried.iter().position(|a| a.method == method && !a.inflated) {
+                tried.remove(k);
             }
-            result = Some((method, patch, shaping, false));
+            Ok((method, patch, shaping))
         }
+        None => Err((last_reason, crossed_part)),
     }
-    if result.is_none() {
-        match fill_inflated(ctx, options, hole, &methods, &mut report.tried) {
-            Ok((method, patch, mut shaping)) => {
-                shaping.note = shaping
-                    .note
-                    .map(|note| format!("{note}; without inflation: {last_reason}"));
-                result = Some((method, patch, shaping, true));
-            }
-            Err(inflated) => {
-                let reason = match crossed_part {
-                    Some(c) => format!("{CROSSES_OTHER_PART} {c} ({last_reason}; {inflated})"),
-                    None => format!("{last_reason}; {inflated}"),
-                };
-                report.status = HoleStatus::LeftOpen { reason };
-            }
-        }
-    }
-    let result = result.map(|(method, patch, shaping, inflated)| {
-        report.record_fill(method, inflated, &patch, shaping);
-        patch
-    });
-    report.seconds = started.elapsed().as_secs_f64();
-    (report, result)
 }
 
 /// Heights of the inflated patches of [`fill_inflated`], as shares of the loop's radius
@@ -1210,15 +1289,19 @@ fn fill_one(
 /// 1/16, alligator 1/8).
 const INFLATION_HEIGHTS: [f64; 5] = [0.0625, 0.125, 0.25, 0.5, 1.0];
 
-/// The retry for a hole whose patches all failed validation, typically because they cross
-/// something that sits in the hole (an object in the opening, the sheet whose outline the
-/// loop is): each method's patch, refined, is inflated by [`crate::fair::inflate_patch`] —
-/// the fairing energy under a pressure along the hole's normal, outward (the way
-/// the patch faces) and inward — to the heights of [`INFLATION_HEIGHTS`] from the lowest,
-/// the thin plate before the membrane where the options fair with the thin plate, until
-/// one validates. The inflated patches of a method share its triangles, so their topology
-/// is checked once (a method whose triangulation fails it is dropped before any solve)
-/// and each candidate only for its shape and intersections. The note says the patch was
+/// The inflated attempts of [`fill_one`] for a hole whose plain patches all failed
+/// validation, typically because they cross something that sits in the hole (an object in
+/// the opening), or whose loop is a sheet's outline ([`bounds_sheet`]): each method's
+/// patch, refined, is inflated by [`crate::fair::inflate_patch`] — the fairing energy
+/// under a pressure along the hole's normal, outward (the way the patch faces) and
+/// inward — to the heights of [`INFLATION_HEIGHTS`] from the lowest, the thin plate before
+/// the membrane where the options fair with the thin plate, until one validates. The
+/// inflated patches of a method share its triangles, so their topology is checked once (a
+/// method whose triangulation fails it is dropped before any solve), each candidate only
+/// for its shape and intersections, and the membrane is solved only when a thin plate
+/// candidate fails. When every candidate of a method intersects the mesh, the other
+/// methods are not tried: the energy and the load, not the triangulation, decide where an
+/// inflated patch lies, so theirs would intersect it too. The note says the patch was
 /// inflated, which way, with which energy and how high; each method that gives no
 /// candidate that validates is added to `tried` as an inflated attempt with the reason of
 /// its last candidate, and a failure is the reason of the last try.
@@ -1227,8 +1310,9 @@ fn fill_inflated(
     options: &FillOptions,
     hole: &Hole,
     methods: &[FillMethod],
+    raw: &mut RawPatches,
     tried: &mut Vec<MethodAttempt>,
-) -> std::result::Result<(FillMethod, Patch, Shaping), String> {
+) -> std::result::Result<(FillMethod, Patch, Shaping, bool), String> {
     let energies: &[Fairing] = if matches!(options.fairing, Fairing::Biharmonic | Fairing::Triharmonic) {
         &[Fairing::Biharmonic, Fairing::Harmonic]
     } else {
@@ -1254,7 +1338,7 @@ fn fill_inflated(
                 declined: Some(reason),
             });
         };
-        let raw = match run_method(ctx, method, hole) {
+        let raw = match raw.get(ctx, method, hole) {
             Ok(p) => p,
             Err(d) => {
                 decline(d.reason, &mut last);
@@ -1276,32 +1360,40 @@ fn fill_inflated(
                 continue;
             }
         };
-        let mut inflated: Vec<(Fairing, Vec<Patch>)> = Vec::new();
+        // each energy's candidates, solved when first needed (`None`: not yet)
+        let mut inflated: Vec<Option<std::result::Result<Vec<Patch>, Declined>>> =
+            vec![None; energies.len()];
         let mut failure = String::new();
-        for &energy in energies {
-            let direction = hole.normal;
-            match crate::fair::inflate_patch(ctx.he, hole, &base, energy, direction, &heights) {
-                Ok(patches) => inflated.push((energy, patches)),
-                Err(d) => failure = d.reason,
-            }
-        }
+        let mut only_mesh_hits = true;
         for (k, &height) in heights.iter().enumerate() {
             let (share, side) = (INFLATION_HEIGHTS[k / 2], sides[k % 2].0);
-            for (energy, patches) in &inflated {
+            for (e, &energy) in energies.iter().enumerate() {
+                let candidates = inflated[e].get_or_insert_with(|| {
+                    crate::fair::inflate_patch(ctx.he, hole, &base, energy, hole.normal, &heights)
+                });
+                let patches = match candidates {
+                    Ok(patches) => patches,
+                    Err(d) => {
+                        failure = d.reason.clone();
+                        only_mesh_hits = false;
+                        continue;
+                    }
+                };
                 match validate_placement(ctx, hole, &patches[k], &topology) {
                     Ok(()) => {
                         let shaping = Shaping {
                             refined,
-                            fairing: *energy,
+                            fairing: energy,
                             note: Some(format!(
                                 "inflated {side}: {} under pressure, height {share} × loop radius ({:.4})",
-                                if *energy == Fairing::Biharmonic { "thin plate" } else { "membrane" },
+                                if energy == Fairing::Biharmonic { "thin plate" } else { "membrane" },
                                 height.abs()
                             )),
                         };
-                        return Ok((method, patches[k].clone(), shaping));
+                        return Ok((method, patches.swap_remove(k), shaping, true));
                     }
                     Err(r) => {
+                        only_mesh_hits &= r.mesh_face.is_some();
                         failure = format!(
                             "every candidate up to {share} × loop radius rejected, the last: {}",
                             r.declined.reason
@@ -1311,6 +1403,9 @@ fn fill_inflated(
             }
         }
         decline(failure, &mut last);
+        if only_mesh_hits {
+            break;
+        }
     }
     Err(last)
 }
