@@ -813,6 +813,93 @@ fn the_outline_of_a_wavy_sheet_closes_with_a_refined_faired_pillow_behind_it() {
     assert!(added > m.triangles.len() / 2 && added < 2 * m.triangles.len(), "{added} new faces");
 }
 
+/// A unit sphere of `segments` longitudes and `rows` latitude rings, open below z = −0.6:
+/// one round loop of `segments` edges.
+fn sphere_open_below(segments: usize, rows: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let cut = (-0.6f64).acos();
+    let mut positions = vec![[0.0, 0.0, 1.0]];
+    for k in 1..=rows {
+        let t = cut * k as f64 / rows as f64;
+        for s in 0..segments {
+            let f = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push([t.sin() * f.cos(), t.sin() * f.sin(), t.cos()]);
+        }
+    }
+    let ring = |k: usize, s: usize| (1 + (k - 1) * segments + s % segments) as u32;
+    let mut triangles: Vec<[u32; 3]> = (0..segments).map(|s| [0, ring(1, s), ring(1, s + 1)]).collect();
+    for k in 1..rows {
+        for s in 0..segments {
+            let (a, b, c, d) = (ring(k, s), ring(k, s + 1), ring(k + 1, s + 1), ring(k + 1, s));
+            triangles.push([b, a, d]);
+            triangles.push([b, d, c]);
+        }
+    }
+    (positions, triangles)
+}
+
+/// Appends a closed ellipsoid (centre `c`, semi-axes `r`, `n` latitude steps).
+fn add_ellipsoid(positions: &mut Vec<[f64; 3]>, triangles: &mut Vec<[u32; 3]>, c: [f64; 3], r: [f64; 3], n: usize) {
+    let base = positions.len() as u32;
+    let m = 2 * n;
+    positions.push([c[0], c[1], c[2] + r[2]]);
+    for k in 1..n {
+        let t = std::f64::consts::PI * k as f64 / n as f64;
+        for s in 0..m {
+            let f = std::f64::consts::TAU * s as f64 / m as f64;
+            positions.push([c[0] + r[0] * t.sin() * f.cos(), c[1] + r[1] * t.sin() * f.sin(), c[2] + r[2] * t.cos()]);
+        }
+    }
+    positions.push([c[0], c[1], c[2] - r[2]]);
+    let ring = |k: usize, s: usize| base + (1 + (k - 1) * m + s % m) as u32;
+    let bottom = base + 1 + ((n - 1) * m) as u32;
+    for s in 0..m {
+        triangles.push([base, ring(1, s), ring(1, s + 1)]);
+        triangles.push([bottom, ring(n - 1, s + 1), ring(n - 1, s)]);
+    }
+    for k in 1..n - 1 {
+        for s in 0..m {
+            let (a, b, cc, d) = (ring(k, s), ring(k, s + 1), ring(k + 1, s + 1), ring(k + 1, s));
+            triangles.push([b, a, d]);
+            triangles.push([b, d, cc]);
+        }
+    }
+}
+
+#[test]
+fn a_hole_whose_opening_holds_other_parts_is_given_up_after_one_attempt_of_each_kind() {
+    // a body open below with tall closed posts standing in its opening (as a car's wheels
+    // and axles in its underside): every plain patch crosses a post, and so does every
+    // inflated one, up to the loop's radius either way
+    let (mut positions, mut triangles) = sphere_open_below(96, 10);
+    let body = mesh(positions.clone(), triangles.clone());
+    for k in 0..8 {
+        let a = std::f64::consts::TAU * k as f64 / 8.0;
+        let c = [0.62 * a.cos(), 0.62 * a.sin(), -0.6];
+        add_ellipsoid(&mut positions, &mut triangles, c, [0.12, 0.12, 0.72], 6);
+    }
+    add_ellipsoid(&mut positions, &mut triangles, [0.0, 0.0, -0.6], [0.12, 0.12, 1.5], 6);
+    let m = mesh(positions, triangles);
+    assert!(self_intersections(&m).is_empty());
+    let (out, report) = fill_holes(&m, &FillOptions::default()).unwrap();
+    assert_eq!(report.holes.len(), 1);
+    let h = &report.holes[0];
+    match &h.status {
+        HoleStatus::LeftOpen { reason } => {
+            assert!(reason.starts_with(holefill::fill::CROSSES_OTHER_PART), "{reason}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(out, m, "nothing added, nothing lost");
+    // the crossing is the patch's shape, not its triangulation: no other method is tried
+    let kinds: Vec<bool> = h.tried.iter().map(|a| a.inflated).collect();
+    assert_eq!(kinds, [false, true], "{:?}", h.tried);
+    // without the posts the same loop fills at once
+    let (closed, report) = fill_holes(&body, &FillOptions::default()).unwrap();
+    assert_eq!(report.filled(), 1);
+    assert_eq!(report.holes[0].tried.len(), 1, "{:?}", report.holes[0].tried);
+    assert_closed_clean(&body, &closed, 2, "body without posts");
+}
+
 #[test]
 fn a_loop_that_passes_through_the_mesh_is_left_open_with_that_reason() {
     // a needle through the loop edge (2, 2)–(3, 2) of a square hole
