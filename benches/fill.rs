@@ -1,7 +1,9 @@
 //! Fill benchmarks: a 5,000-edge loop by cdt and auto (the fill alone: the refined and
 //! faired patch of such a loop has about 10^6 triangles, which `make bench`'s scaling
-//! series measures), and every hole of the bunny with the defaults (alone, and after the
-//! non-destructive cleaning, which `clean_first` does).
+//! series measures), the 796-edge outline of a wavy sheet (a pillow behind it, refined and
+//! faired), a 464-edge opening full of other parts (given up), and every hole of the bunny
+//! with the defaults (alone, and after the non-destructive cleaning, which `clean_first`
+//! does).
 
 use std::path::PathBuf;
 
@@ -25,6 +27,91 @@ fn big_loop(n: usize) -> Mesh {
         triangles.push([b, d, c]);
     }
     Mesh::new(positions, triangles).expect("valid annulus")
+}
+
+/// An open height-field sheet over the unit square, `n × n` quads (z = 0.05 sin 6x cos 5y):
+/// one loop, its outline of `4 n` edges.
+fn wavy_sheet(n: usize) -> Mesh {
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let h = 1.0 / n as f64;
+    let positions = (0..=n)
+        .flat_map(|j| {
+            (0..=n).map(move |i| {
+                let (x, y) = (i as f64 * h, j as f64 * h);
+                [x, y, 0.05 * (6.0 * x).sin() * (5.0 * y).cos()]
+            })
+        })
+        .collect();
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles).expect("valid grid")
+}
+
+/// Appends a closed ellipsoid (centre `c`, semi-axes `r`, `n` latitude steps).
+fn add_ellipsoid(positions: &mut Vec<[f64; 3]>, triangles: &mut Vec<[u32; 3]>, c: [f64; 3], r: [f64; 3], n: usize) {
+    let base = positions.len() as u32;
+    let m = 2 * n;
+    positions.push([c[0], c[1], c[2] + r[2]]);
+    for k in 1..n {
+        let t = std::f64::consts::PI * k as f64 / n as f64;
+        for s in 0..m {
+            let f = std::f64::consts::TAU * s as f64 / m as f64;
+            positions.push([c[0] + r[0] * t.sin() * f.cos(), c[1] + r[1] * t.sin() * f.sin(), c[2] + r[2] * t.cos()]);
+        }
+    }
+    positions.push([c[0], c[1], c[2] - r[2]]);
+    let ring = |k: usize, s: usize| base + (1 + (k - 1) * m + s % m) as u32;
+    let bottom = base + 1 + ((n - 1) * m) as u32;
+    for s in 0..m {
+        triangles.push([base, ring(1, s), ring(1, s + 1)]);
+        triangles.push([bottom, ring(n - 1, s + 1), ring(n - 1, s)]);
+    }
+    for k in 1..n - 1 {
+        for s in 0..m {
+            let (a, b, cc, d) = (ring(k, s), ring(k, s + 1), ring(k + 1, s + 1), ring(k + 1, s));
+            triangles.push([b, a, d]);
+            triangles.push([b, d, cc]);
+        }
+    }
+}
+
+/// A unit sphere of 464 longitudes and 40 rings open below z = −0.6 (one 464-edge loop),
+/// with `posts` closed tall ellipsoids standing in the opening (a ring of eight and one in
+/// the middle, as a car's wheels and axles in its underside) or none.
+fn body_with_posts(posts: bool) -> Mesh {
+    let (segments, rows) = (464, 40);
+    let cut = (-0.6f64).acos();
+    let mut positions = vec![[0.0, 0.0, 1.0]];
+    for k in 1..=rows {
+        let t = cut * k as f64 / rows as f64;
+        for s in 0..segments {
+            let f = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push([t.sin() * f.cos(), t.sin() * f.sin(), t.cos()]);
+        }
+    }
+    let ring = |k: usize, s: usize| (1 + (k - 1) * segments + s % segments) as u32;
+    let mut triangles: Vec<[u32; 3]> = (0..segments).map(|s| [0, ring(1, s), ring(1, s + 1)]).collect();
+    for k in 1..rows {
+        for s in 0..segments {
+            let (a, b, c, d) = (ring(k, s), ring(k, s + 1), ring(k + 1, s + 1), ring(k + 1, s));
+            triangles.push([b, a, d]);
+            triangles.push([b, d, c]);
+        }
+    }
+    if posts {
+        for k in 0..8 {
+            let a = std::f64::consts::TAU * k as f64 / 8.0;
+            let c = [0.62 * a.cos(), 0.62 * a.sin(), -0.6];
+            add_ellipsoid(&mut positions, &mut triangles, c, [0.12, 0.12, 0.72], 8);
+        }
+        add_ellipsoid(&mut positions, &mut triangles, [0.0, 0.0, -0.6], [0.12, 0.12, 1.5], 8);
+    }
+    Mesh::new(positions, triangles).expect("valid body")
 }
 
 /// A minimal OBJ reader (`v` and `f` lines), welding identical positions.
@@ -81,6 +168,17 @@ fn bench_fill(c: &mut Criterion) {
         };
         c.bench_function(&format!("fill 5000-edge loop, unrefined ({})", method.name()), |b| {
             b.iter(|| fill_holes(&ring, &options).expect("fills"))
+        });
+    }
+    let sheet = wavy_sheet(199);
+    c.bench_function("fill the 796-edge outline of a wavy sheet (auto)", |b| {
+        b.iter(|| fill_holes(&sheet, &FillOptions::default()).expect("fills"))
+    });
+    for posts in [false, true] {
+        let body = body_with_posts(posts);
+        let what = if posts { "give up a 464-edge opening holding nine posts" } else { "fill the same opening without posts" };
+        c.bench_function(&format!("{what} (auto)"), |b| {
+            b.iter(|| fill_holes(&body, &FillOptions::default()).expect("fills"))
         });
     }
     let bunny =

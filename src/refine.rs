@@ -282,20 +282,40 @@ impl Work {
         (self.pos[a as usize] - self.pos[b as usize]).length()
     }
 
-    /// Splits edge `a b` at its midpoint into four triangles.
-    fn split(&mut self, a: u32, b: u32) -> bool {
-        let Some((f1, f2, c, d)) = self.edge_faces(a, b) else {
-            return false;
-        };
+    /// Splits edge `a b` at its midpoint into four triangles; returns them (`None` where
+    /// `a b` has not a face on each side).
+    fn split(&mut self, a: u32, b: u32) -> Option<[u32; 4]> {
+        let (f1, f2, c, d) = self.edge_faces(a, b)?;
         let m = self.add_vertex(
             0.5 * (self.pos[a as usize] + self.pos[b as usize]),
             0.5 * (self.size[a as usize] + self.size[b as usize]),
         );
         self.replace_face(f1, [a, m, c]);
-        self.add_face([m, b, c]);
+        let g1 = self.add_face([m, b, c]);
         self.replace_face(f2, [b, m, d]);
-        self.add_face([m, a, d]);
-        true
+        let g2 = self.add_face([m, a, d]);
+        Some([f1, g1, f2, g2])
+    }
+
+    /// The edges with a face on each side among those of `faces` (live ones), each once
+    /// as `(a, b)`, `a < b`, sorted.
+    fn interior_edges_of(&self, faces: &[u32]) -> Vec<(u32, u32)> {
+        let mut out = Vec::with_capacity(3 * faces.len());
+        for &f in faces {
+            if !self.face_alive[f as usize] {
+                continue;
+            }
+            let t = self.tris[f as usize];
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if self.edge_face.contains_key(&(b, a)) {
+                    out.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
     }
 
     /// Collapses `a` into `b` (which moves to `target` and takes the target edge length
@@ -463,11 +483,16 @@ impl Work {
     }
 
     /// Splits edges longer than [`SPLIT_ABOVE`] times their target, longest first, in
-    /// waves until none is left.
+    /// waves until none is left. A wave splits every edge that is long when it starts, and
+    /// moves no vertex, so the next one looks only at the faces it made or changed.
     fn split_long(&mut self) -> Result<(), Declined> {
+        let mut changed: Option<Vec<u32>> = None;
         for _ in 0..MAX_SPLIT_WAVES {
-            let mut long: Vec<(f64, u32, u32)> = self
-                .interior_edges()
+            let edges = match &changed {
+                None => self.interior_edges(),
+                Some(faces) => self.interior_edges_of(faces),
+            };
+            let mut long: Vec<(f64, u32, u32)> = edges
                 .into_iter()
                 .map(|(a, b)| (self.length(a, b) / self.edge_size(a, b), a, b))
                 .filter(|e| e.0 > SPLIT_ABOVE)
@@ -477,6 +502,7 @@ impl Work {
                 break;
             }
             long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            let mut made = Vec::with_capacity(4 * long.len());
             for (_, a, b) in long {
                 if self.tris.len() > MAX_TRIANGLES {
                     return Err(Declined::new(format!(
@@ -484,15 +510,21 @@ impl Work {
                     )));
                 }
                 if self.live_faces > self.max_live_faces {
-                    return Err(Declined::new(format!(
-                        "refinement: the patch would grow beyond {} triangles (stretched far beyond the surface it was refined on)",
-                        self.max_live_faces
-                    )));
+                    return Err(self.growth_refusal());
                 }
-                self.split(a, b);
+                made.extend(self.split(a, b).into_iter().flatten());
             }
+            changed = Some(made);
         }
         Ok(())
+    }
+
+    /// Why splitting stops beyond [`Work::max_live_faces`].
+    fn growth_refusal(&self) -> Declined {
+        Declined::new(format!(
+            "refinement: the patch would grow beyond {} triangles (stretched far beyond the surface it was refined on)",
+            self.max_live_faces
+        ))
     }
 
     /// The chords to split of triangles on three loop vertices whose smallest angle is
@@ -738,10 +770,19 @@ pub(crate) fn refine_patch_with(
         .collect();
     size.resize(nb + patch.interior.len(), target);
     points.extend(patch.interior.iter().map(|p| DVec3::from_array(*p)));
+    let largest = size.iter().copied().fold(target, f64::max);
     let mut work = Work::new(points, size, nb, &patch.triangles)?;
     work.mesh_chords = mesh_chords(mesh, hole);
     if let Some(growth) = passes.max_growth {
         work.max_live_faces = growth * patch.triangles.len();
+        // splitting keeps the area and ends with no edge longer than SPLIT_ABOVE times the
+        // largest size, so with at least the area over that equilateral triangle's: a patch
+        // that must grow beyond the limit is declined before any split
+        let area: f64 = work.tris.iter().map(|&t| 0.5 * tri_normal(work.points(t)).length()).sum();
+        let widest = 3f64.sqrt() / 4.0 * (SPLIT_ABOVE * largest).powi(2);
+        if area / widest > work.max_live_faces as f64 {
+            return Err(work.growth_refusal());
+        }
     }
     for _ in 0..passes.rounds {
         work.split_long()?;

@@ -1013,14 +1013,21 @@ fn bounds_flat_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
 pub const SHEET: &str =
     "the faces beside the loop face away from the patch over the hole (it bounds a sheet): a plain patch would have to turn back onto them";
 
-/// Whether every face beside the loop faces against the patch normal: the surface turns
-/// back over the hole at every loop edge, as along the outline of a sheet (a height field,
-/// flat or curved), where a plain patch lies on or across the sheet and a pillow behind it
-/// is the likely fill. Measured on a wavy height-field grid: its plain patches all fold
-/// onto the sheet or cross it, its CDT pillow validates.
+/// Whether every face beside the loop faces against the patch normal to within
+/// [`SHEET_DEGREES`]: the surface turns back over the hole at every loop edge, as along
+/// the outline of a sheet (a height field, flat or curved), where a plain patch lies on or
+/// across the sheet and a pillow behind it is the likely fill.
 fn bounds_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
-    lp.face_normals.iter().all(|n| n.dot(normal) < 0.0)
+    let cos = SHEET_DEGREES.to_radians().cos();
+    lp.face_normals.iter().all(|n| n.dot(normal) < -cos)
 }
+
+/// Largest angle between a face beside a sheet's outline and the reverse of the patch
+/// normal. Measured: the faces beside the outline of a wavy height-field grid (z = 0.05
+/// sin 6x cos 5y over the unit square) are within 17.4° of it, and its plain patches all
+/// fold onto the sheet or cross it; the open ends of the teapot and suzanne, closed by
+/// plain patches, have faces at 52° to 68°.
+const SHEET_DEGREES: f64 = 25.0;
 
 /// Loops up to this many edges are filled by minimum weight first.
 const SMALL_HOLE_EDGES: usize = 16;
