@@ -29,6 +29,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import bench_scale
 from . import evaluate as ev
 
 CLOSED_MODELS = ("spot", "cow", "homer", "fandisk", "rocker-arm")
@@ -56,13 +57,15 @@ class Profile:
     mesh_sizes: Sequence[int] = (10_000, 30_000, 100_000, 300_000, 1_000_000, 2_000_000, 5_000_000)
     scaling_cap_s: float = 20.0
     scaling_peers: int = 3
+    # the 5,000,000-face mesh of bench_scale (fill time, peak memory, end to end)
+    scale: bool = True
 
 
 FULL = Profile()
 QUICK = Profile(closed_models=("spot", "fandisk"), open_models=("woody", "stanford-bunny"), seeds=1,
                 n_samples=1024, emd_samples=512, repeats_open=1, warmups_open=1, timeout_s=60.0,
                 boundary_sizes=(100, 300, 1000, 3000), mesh_sizes=(10_000, 100_000, 300_000),
-                scaling_cap_s=3.0, scaling_peers=2)
+                scaling_cap_s=3.0, scaling_peers=2, scale=False)
 
 
 # --------------------------------------------------------------------------------------
@@ -776,7 +779,7 @@ def _write_csv(path: Path, rows: List[dict], columns: Sequence[str] = CASE_COLUM
 
 def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: List[str], skipped: Dict[str, str],
                  tool_info: Dict[str, dict], profile: Profile, command: str, started: float, notes: List[str],
-                 plots: List[str], machine: dict, quick: bool) -> None:
+                 plots: List[str], machine: dict, quick: bool, scale: Optional[dict] = None) -> None:
     cut = [r for r in rows if r["kind"] == "cut"]
     opened = [r for r in rows if r["kind"] == "open"]
     ratios = list(profile.ratios)
@@ -1050,6 +1053,8 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         add("")
         add("Not run in this invocation.")
         add("")
+    if profile.scale:
+        L.extend(bench_scale.report_lines(scale))
     add("## Notes")
     add("")
     for line in NOTES:
@@ -1303,6 +1308,10 @@ def run(
         log(f"scaling: {', '.join(chosen)}")
         scaling_rows = run_scaling(chosen, profile, log_dir, log)
 
+    scale_row = None
+    if profile.scale and scaling is not False:
+        scale_row = bench_scale.measure(log=log)
+
     prefix = "bench_" if report_name == "BENCHMARKS.md" else Path(report_name).stem.lower() + "_"
     plots = _plots(rows, scaling_rows, names, profile.ratios, out, prefix)
     machine = _machine()
@@ -1310,8 +1319,8 @@ def run(
     report = out / report_name
     write_report(report, rows=rows, scaling=scaling_rows, names=names, skipped=skipped, tool_info=tool_info,
                  profile=profile, command=cmd, started=started, notes=notes, plots=plots, machine=machine,
-                 quick=quick)
-    raw = dict(machine=machine, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
+                 quick=quick, scale=scale_row)
+    raw = dict(machine=machine, scale=scale_row, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
                                                        for k, v in profile.__dict__.items()},
                skipped=skipped, tools=tool_info, rows=rows, scaling=scaling_rows)
     raw_path = log_dir / (Path(report_name).stem.lower() + ".json")
