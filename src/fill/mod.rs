@@ -1218,11 +1218,25 @@ impl RawPatches {
         self.made.push((method, made.clone()));
         made
     }
+
+    /// The first of `earlier` whose patch is `method`'s (both made): every attempt on it
+    /// ends as that one's did (all methods give a 3-edge loop its one triangle).
+    fn same_as(&self, method: FillMethod, earlier: &[FillMethod]) -> Option<FillMethod> {
+        let patch = |m: FillMethod| {
+            self.made
+                .iter()
+                .find(|(made, _)| *made == m)
+                .and_then(|(_, p)| p.as_ref().ok())
+        };
+        let own = patch(method)?;
+        earlier.iter().copied().find(|&e| e != method && patch(e) == Some(own))
+    }
 }
 
 /// The plain attempts of [`fill_one`]: each method's patch refined and faired
 /// ([`shape_patch`]) in order until one validates finished; else the first that validates
-/// less finished. A patch rejected for crossing another part of the mesh ends the plain
+/// less finished; a method whose patch is an earlier method's is passed over, its attempt
+/// would end the same. A patch rejected for crossing another part of the mesh ends the plain
 /// attempts: fairing decides where a patch lies, not the method's triangulation, so the
 /// other methods' patches across the same opening cross that part too (the inflated
 /// attempts may clear it). Every declined attempt is added to `tried`; a failure is the
@@ -1238,9 +1252,17 @@ fn fill_plain(
     let mut fallback: Option<(FillMethod, Patch, Shaping)> = None;
     let mut last_reason = String::new();
     let mut crossed_part = None;
-    for &method in methods {
-        let outcome = raw
-            .get(ctx, method, hole)
+    for (i, &method) in methods.iter().enumerate() {
+        let patch = raw.get(ctx, method, hole);
+        if let Some(twin) = raw.same_as(method, &methods[..i]) {
+            tried.push(MethodAttempt {
+                method,
+                inflated: false,
+                declined: Some(format!("the same patch as {}'s", twin.name())),
+            });
+            continue;
+        }
+        let outcome = patch
             .map_err(Rejection::from)
             .and_then(|patch| shape_patch(ctx, options, hole, patch));
         match outcome {
@@ -1305,8 +1327,8 @@ const INFLATION_HEIGHTS: [f64; 5] = [0.0625, 0.125, 0.25, 0.5, 1.0];
 /// the membrane where the options fair with the thin plate, until one validates. The
 /// inflated patches of a method share its triangles, so their topology is checked once (a
 /// method whose triangulation fails it is dropped before any solve), each candidate only
-/// for its shape and intersections, and the membrane is solved only when a thin plate
-/// candidate fails. When every candidate of a method intersects the mesh, the other
+/// for its shape and intersections, the membrane is solved only when a thin plate
+/// candidate fails, and a method whose patch is an earlier one's is passed over. When every candidate of a method intersects the mesh, the other
 /// methods are not tried: the energy and the load, not the triangulation, decide where an
 /// inflated patch lies, so theirs would intersect it too. The note says the patch was
 /// inflated, which way, with which energy and how high; each method that gives no
@@ -1336,7 +1358,7 @@ fn fill_inflated(
         .flat_map(|&share| sides.map(|(_, sign)| sign * share * radius))
         .collect();
     let mut last = "inflation: no method gave a patch".to_string();
-    for &method in methods {
+    for (i, &method) in methods.iter().enumerate() {
         let mut decline = |reason: String, last: &mut String| {
             *last = format!("inflation: {}: {reason}", method.name());
             tried.push(MethodAttempt {
@@ -1345,7 +1367,16 @@ fn fill_inflated(
                 declined: Some(reason),
             });
         };
-        let raw = match raw.get(ctx, method, hole) {
+        let patch = raw.get(ctx, method, hole);
+        if let Some(twin) = raw.same_as(method, &methods[..i]) {
+            tried.push(MethodAttempt {
+                method,
+                inflated: true,
+                declined: Some(format!("the same patch as {}'s", twin.name())),
+            });
+            continue;
+        }
+        let raw = match patch {
             Ok(p) => p,
             Err(d) => {
                 decline(d.reason, &mut last);
