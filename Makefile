@@ -13,7 +13,7 @@ BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" 
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml pyproject.toml
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi')
 
-.PHONY: demo test test-rust test-python build bench bench-quick bench-rust bench-all doc clean-build
+.PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build
 
 ## demo: build the wheel in a virtual environment and repair the generated demo mesh into out/
 demo: $(BUILD_STAMP)
@@ -26,8 +26,14 @@ test-rust:
 	cargo test --release --all-targets -q
 	cargo test --release --doc -q
 
-test-python: $(BUILD_STAMP)
+test-python: $(BUILD_STAMP) chromium
 	$(PY) -m pytest -q tests
+
+# headless Chromium opens the batch report in tests/test_batch.py (Debian package; quick when present)
+chromium:
+	@command -v chromium >/dev/null || command -v chromium-browser >/dev/null || \
+		{ command -v apt-get >/dev/null && apt-get update -qq && apt-get install -y -qq chromium; } || \
+		echo "chromium not installed: the batch report's browser test will be skipped"
 
 build: $(BUILD_STAMP)
 
@@ -37,7 +43,7 @@ $(PY):
 $(DEPS_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "maturin>=1.5,<2" "numpy>=1.22" "trimesh>=4.0" "pytest>=7" "scipy>=1.9" "matplotlib>=3.5" \
-		"scikit-image>=0.19"
+		"scikit-image>=0.19" "dask[distributed]>=2023.1"
 	touch $@
 
 $(BUILD_STAMP): $(DEPS_STAMP) $(RUST_SOURCES) $(PY_SOURCES)

@@ -232,6 +232,49 @@ def cmd_fill(args, console: Console) -> int:
     return EXIT_HOLES_LEFT_OPEN if args.strict and report.left_open else 0
 
 
+def cmd_batch(args, console: Console) -> int:
+    """``holefill batch IN... -o OUTDIR [--op OP] [fill options] [--workers N] ...``."""
+    from . import batch
+
+    options = {}
+    if args.op == "fill":
+        options = dict(method=args.method, max_hole_edges=args.max_hole_edges,
+                       max_hole_diameter=args.max_hole_diameter, keep_borders=args.keep_borders, fair=args.fair,
+                       refine=args.refine, density=args.density, clean_first=not args.no_clean,
+                       fill_pierced_loops=args.fill_pierced)
+    client = None
+    if args.scheduler:
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise MeshError("--scheduler needs Dask: pip install 'holefill[dask]'") from None
+        if args.scheduler == "local":
+            cluster = LocalCluster(n_workers=args.workers or batch.default_workers(), threads_per_worker=1,
+                                   processes=True, dashboard_address=None)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(args.scheduler, timeout=30)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise MeshError(f"cannot reach the Dask scheduler '{args.scheduler}': {exc}") from None
+    try:
+        rows = batch.run(args.inputs, args.output, args.op, client, workers=args.workers, timeout=args.timeout,
+                         resume=args.resume, thumbnails=not args.no_thumbnails,
+                         progress=None if args.quiet else console.stream, **options)
+    finally:
+        if client is not None:
+            client.close()
+            if args.scheduler == "local":
+                cluster.close()
+    failed = [r for r in rows if r["status"] == "failed"]
+    skipped = sum(r["status"] == "skipped" for r in rows)
+    for r in failed:
+        console.info(f"  failed: {r['file']}: {r['error']}")
+    console.info(f"{len(rows)} file(s): {len(rows) - len(failed) - skipped} done, {skipped} skipped (resumed), "
+                 f"{len(failed)} failed; wrote {args.output}/batch.json, batch.csv, index.html")
+    return 1 if failed else 0
+
+
 def _index_list(text: str) -> List[int]:
     try:
         values = [int(t) for t in text.split(",") if t.strip()]
@@ -486,6 +529,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--edge-length", type=_positive_float, metavar="L",
                    help="target edge length of the fill in pixels (default: median edge of the mesh)")
     p.set_defaults(func=cmd_image)
+
+    p = sub.add_parser("batch", parents=[common], help="fill, clean or repair many files (local pool or Dask)",
+                       description="Run fill, clean or repair on many files: files, folders (recursively) and "
+                                   "globs; outputs keep their relative paths under OUTDIR, each with a JSON "
+                                   "report; a summary in OUTDIR/batch.json, batch.csv and index.html. A file "
+                                   "that fails, times out or kills its worker is a failed row; the exit status "
+                                   "is 1 when any file failed.")
+    p.add_argument("inputs", nargs="+", metavar="IN", help="mesh files, folders or glob patterns")
+    p.add_argument("-o", "--output", metavar="OUTDIR", required=True, help="output folder")
+    p.add_argument("--op", default="fill", choices=["fill", "repair", "clean"], help="what to do (default: fill)")
+    p.add_argument("--method", default="auto", choices=["auto", "cdt", "split", "afm", "eafm", "minweight"],
+                   help="fill method (default: auto)")
+    p.add_argument("--max-hole-edges", type=_positive_int, metavar="N", help="leave holes with more than N edges open")
+    p.add_argument("--max-hole-diameter", type=_positive_float, metavar="D", help="leave holes wider than D open")
+    p.add_argument("--keep-borders", action="store_true", help="leave the outer border of each open surface open")
+    p.add_argument("--fair", default="triharmonic", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic"],
+                   help="fairing of the new vertices (default: triharmonic)")
+    p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True, help="refine patches (default: on)")
+    p.add_argument("--density", type=_positive_float, default=1.0, metavar="F", help="refinement density (default 1.0)")
+    p.add_argument("--no-clean", action="store_true", help="do not weld or orient before filling")
+    p.add_argument("--fill-pierced", action="store_true", help="fill holes whose loop passes through the mesh too")
+    p.add_argument("--workers", type=_positive_int, metavar="N",
+                   help="worker processes, each on one thread (default: one per core)")
+    p.add_argument("--scheduler", metavar="local|ADDRESS",
+                   help="run on Dask: 'local' starts a LocalCluster, else the address of a scheduler")
+    p.add_argument("--resume", action="store_true",
+                   help="skip files whose output and report exist and whose input hash matches the report")
+    p.add_argument("--timeout", type=_positive_float, metavar="S", help="fail a file that takes longer than S seconds")
+    p.add_argument("--no-thumbnails", action="store_true", help="no before/after pictures in index.html")
+    p.set_defaults(func=cmd_batch)
 
     p = sub.add_parser("demo", parents=[common], help="run the demo on a generated mesh",
                        description="Generate a closed shape with several kinds of holes, repair it, and "

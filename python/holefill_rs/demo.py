@@ -66,9 +66,11 @@ def make_demo_mesh() -> Tuple[np.ndarray, np.ndarray]:
     return vertices, faces[keep]
 
 
-def render_before_after(before, after, highlight_before, highlight_after, path: str) -> None:
+def render_before_after(before, after, highlight_before, highlight_after, path: str, *,
+                        figsize=(11, 5.5), dpi: int = 110) -> None:
     """Writes a two-panel PNG of two meshes, with the faces in each ``highlight`` mask (the
-    faces around the holes before, the new faces after) drawn in red."""
+    faces around the holes before, the new faces after) drawn in red; ``figsize`` (inches)
+    and ``dpi`` set its size (the batch report's thumbnails are small)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -77,7 +79,7 @@ def render_before_after(before, after, highlight_before, highlight_after, path: 
 
     from .io import write_bytes_atomic
 
-    fig = plt.figure(figsize=(11, 5.5), dpi=110)
+    fig = plt.figure(figsize=figsize, dpi=dpi)
     light = np.array([0.4, -0.5, 0.8])
     light /= np.linalg.norm(light)
     panels = [(before, highlight_before, "before"), (after, highlight_after, "after")]
