@@ -18,6 +18,7 @@ table, a before/after thumbnail per file drawn by :func:`holefill_rs.demo.render
 
 from __future__ import annotations
 
+import asyncio
 import base64
 import csv
 import glob
@@ -428,7 +429,10 @@ def _run_dask(tasks: List[Task], op: str, options: dict, client, timeout: Option
     try:
         while by_key:
             futures = [f for f, _, _ in by_key.values()]
-            finished = wait(futures, timeout=0.5, return_when="FIRST_COMPLETED").done
+            try:
+                finished = wait(futures, timeout=0.5, return_when="FIRST_COMPLETED").done
+            except (TimeoutError, asyncio.TimeoutError):
+                finished = set()
             now = time.monotonic()
             if timeout is not None:
                 for keys in client.processing().values():
