@@ -41,7 +41,7 @@ OPS = ("fill", "clean", "repair")
 SUMMARY_FIELDS = ("file", "status", "holes_found", "holes_filled", "holes_left_open", "faces_before",
                   "faces_after", "seconds", "error", "output", "input_via")
 THUMBNAILS_DIR = "batch_thumbnails"
-_THUMBNAIL_SIZE = dict(figsize=(5.0, 2.5), dpi=64)
+_THUMBNAIL_SIZE = dict(figsize=(7.0, 3.2), dpi=48)
 
 
 @dataclass

@@ -1,0 +1,169 @@
+"""Benchmark of ``holefill batch``: throughput on generated files and the per-file overhead
+of the batch machinery over a bare :func:`holefill_rs.fill_holes` call.
+
+``python -m holefill_rs.bench_batch [--files N] [--append REPORT.md]`` generates N small
+holed meshes (the demo's blob at 642 vertices, two to four holes of random size and place)
+in one folder that every worker shares, then times
+
+- a bare loop in this process: load, ``fill_holes(threads=1)``, save, file after file (and
+  the same with the Rust core on all cores, ``threads=None``);
+- :func:`holefill_rs.batch.run` with 1 and 2 local workers (one Rust thread each) and
+  through a 2-worker Dask ``LocalCluster`` (when Dask is installed), without thumbnails;
+- the same with thumbnails on a tenth of the files, for their cost.
+
+The overhead per file is the 1-worker batch's wall time over N minus the bare loop's time
+per file (load + fill + save), and minus the bare ``fill_holes`` call alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+from typing import Callable, List
+
+import numpy as np
+
+
+def make_files(folder: Path, count: int, seed: int = 7) -> List[Path]:
+    """``count`` holed blobs as PLY files in ``folder``."""
+    from .demo import make_shape
+    from .io import save_mesh
+
+    folder.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    vertices, faces = make_shape(subdivisions=3)
+    centroids = vertices[faces].mean(axis=1)
+    paths = []
+    for i in range(count):
+        keep = np.ones(len(faces), dtype=bool)
+        for _ in range(int(rng.integers(2, 5))):
+            centre = vertices[int(rng.integers(len(vertices)))]
+            keep &= np.linalg.norm(centroids - centre, axis=1) > rng.uniform(0.1, 0.3)
+        path = folder / f"blob_{i:04d}.ply"
+        save_mesh(str(path), vertices * (1.0 + 0.001 * i), faces[keep])
+        paths.append(path)
+    return paths
+
+
+def _bare(paths: List[Path], out: Path, threads) -> tuple:
+    """Seconds of load + fill + save for all files, and of the fill calls alone."""
+    from .api import fill_holes
+    from .io import load_mesh, save_mesh
+
+    out.mkdir(parents=True, exist_ok=True)
+    fill_only = 0.0
+    start = time.perf_counter()
+    for path in paths:
+        mesh = load_mesh(str(path))
+        t0 = time.perf_counter()
+        result, _ = fill_holes(mesh, threads=threads)
+        fill_only += time.perf_counter() - t0
+        save_mesh(str(out / path.name), *result)
+    return time.perf_counter() - start, fill_only
+
+
+def _check(rows: List[dict]) -> None:
+    failed = [r for r in rows if r["status"] != "ok"]
+    if failed:
+        raise RuntimeError(f"the batch benchmark's files must all be done: {failed[0]['file']}: {failed[0]['error']}")
+
+
+def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
+    """Runs the benchmark on ``count`` generated files; returns its numbers (seconds)."""
+    from . import batch
+
+    numbers = {"files": count, "cores": batch.default_workers()}
+    with tempfile.TemporaryDirectory(prefix="holefill-bench-batch-") as tmp:
+        root = Path(tmp)
+        paths = make_files(root / "in", count)
+        inputs = [str(root / "in")]
+        numbers["bare"], numbers["bare_fill"] = _bare(paths, root / "bare1", threads=1)
+        numbers["bare_all_threads"], _ = _bare(paths, root / "bare_all", threads=None)
+        log(f"bare loop: {numbers['bare']:.2f} s ({numbers['bare_fill']:.2f} s in fill_holes)")
+        for workers in (1, 2):
+            start = time.perf_counter()
+            rows = batch.run(inputs, str(root / f"pool{workers}"), workers=workers, thumbnails=False)
+            numbers[f"pool{workers}"] = time.perf_counter() - start
+            _check(rows)
+            log(f"{workers} worker(s): {numbers[f'pool{workers}']:.2f} s")
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            numbers["dask2"] = None
+        else:
+            with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
+                              dashboard_address=None) as cluster, Client(cluster) as client:
+                start = time.perf_counter()
+                rows = batch.run(inputs, str(root / "dask2"), client=client, thumbnails=False)
+                numbers["dask2"] = time.perf_counter() - start
+            _check(rows)
+            log(f"2-worker LocalCluster: {numbers['dask2']:.2f} s")
+        sample = [str(p) for p in paths[: max(1, count // 10)]]
+        start = time.perf_counter()
+        batch.run(sample, str(root / "thumbs"), workers=1, thumbnails=True)
+        numbers["thumb_files"] = len(sample)
+        numbers["pool1_thumbnails"] = time.perf_counter() - start
+    return numbers
+
+
+def markdown(n: dict, command: str) -> str:
+    """The report section for the numbers of :func:`measure`."""
+    count = n["files"]
+
+    def rate(seconds):
+        return "—" if seconds is None else f"{count / seconds:.1f}"
+
+    def wall(seconds):
+        return "—" if seconds is None else f"{seconds:.2f}"
+
+    overhead = (n["pool1"] - n["bare"]) / count * 1e3
+    overhead_fill = (n["pool1"] - n["bare_fill"]) / count * 1e3
+    thumb = (n["pool1_thumbnails"] / n["thumb_files"] - n["pool1"] / count) * 1e3
+    lines = [
+        "## Many files (`holefill batch`)",
+        "",
+        f"{count} generated blobs (642 vertices, 2-4 holes each) in one shared folder, on a machine with "
+        f"{n['cores']} core(s); regenerated by `{command}`.",
+        "",
+        "| run | wall (s) | files/s |",
+        "|---|---|---|",
+        f"| bare loop, one process: load + `fill_holes(threads=1)` + save | {wall(n['bare'])} | {rate(n['bare'])} |",
+        f"| bare loop, Rust core on all cores (`threads=None`) | {wall(n['bare_all_threads'])} | "
+        f"{rate(n['bare_all_threads'])} |",
+        f"| `holefill batch --workers 1` | {wall(n['pool1'])} | {rate(n['pool1'])} |",
+        f"| `holefill batch --workers 2` | {wall(n['pool2'])} | {rate(n['pool2'])} |",
+        f"| `holefill batch --scheduler local` (2-worker LocalCluster) | {wall(n['dask2'])} | {rate(n['dask2'])} |",
+        "",
+        f"Per-file overhead of the batch machinery (1 worker, no thumbnails; worker start-up, hashing, the "
+        f"JSON report, the summary): {overhead:.1f} ms over the bare load + fill + save, {overhead_fill:.1f} ms "
+        f"over the bare `fill_holes` call (goal: under 20 ms). A thumbnail for index.html costs "
+        f"{thumb:.0f} ms more per file (matplotlib, in the worker).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def append_to_report(report: Path, count: int, command: str, log: Callable[[str], None] = print) -> None:
+    """Measures and appends the section to ``report``."""
+    section = markdown(measure(count, log), command)
+    with open(report, "a", encoding="utf-8") as handle:
+        handle.write("\n" + section)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m holefill_rs.bench_batch", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--files", type=int, default=200)
+    parser.add_argument("--append", metavar="REPORT.md", help="append the section to this report")
+    args = parser.parse_args(argv)
+    command = f"python -m holefill_rs.bench_batch --files {args.files}"
+    if args.append:
+        append_to_report(Path(args.append), args.files, command)
+    else:
+        print(markdown(measure(args.files), command))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
