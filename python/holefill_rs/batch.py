@@ -162,9 +162,9 @@ def _apply(op: str, mesh, options: dict):
     return result, data, found, fill.get("filled"), left
 
 
-def _thumbnail(before, after, op: str, holes_before) -> bytes:
-    """PNG of the before/after picture: the faces around the holes, then the new faces (for
-    ``fill``) or those around the holes left (else), in red."""
+def _thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> bytes:
+    """PNG of the before/after picture: the faces around the holes, then the new faces (from
+    ``first_new_face`` on, for ``fill``) or those around the holes left (else), in red."""
     import numpy as np
 
     from . import api
@@ -173,9 +173,8 @@ def _thumbnail(before, after, op: str, holes_before) -> bytes:
     v0, f0 = before
     v1, f1 = after[0], after[1]
     mark0 = faces_touching(f0, holes_before.holes) if len(holes_before) else np.zeros(len(f0), bool)
-    if op == "fill":
-        cleaned = api.clean((v0, f0), non_destructive=True)[0][1]
-        mark1 = np.arange(len(f1)) >= len(cleaned)
+    if first_new_face is not None:
+        mark1 = np.arange(len(f1)) >= first_new_face
     else:
         holes_after = api.detect_holes((v1, f1))
         mark1 = faces_touching(f1, holes_after.holes) if len(holes_after) else np.zeros(len(f1), bool)
@@ -199,7 +198,8 @@ def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True)
     picture = None
     if thumbnail:
         try:
-            picture = _thumbnail((vertices, faces), result, op, api.detect_holes((vertices, faces)))
+            first_new_face = report["input_faces"] if op == "fill" else None
+            picture = _thumbnail((vertices, faces), result, api.detect_holes((vertices, faces)), first_new_face)
         except ImportError:
             picture = None
     stats = dict(holes_found=found, holes_filled=filled, holes_left_open=left, faces_before=int(len(faces)),

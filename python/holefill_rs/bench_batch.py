@@ -11,8 +11,9 @@ in one folder that every worker shares, then times
   through a 2-worker Dask ``LocalCluster`` (when Dask is installed), without thumbnails;
 - the same with thumbnails on a tenth of the files, for their cost.
 
-The overhead per file is the 1-worker batch's wall time over N minus the bare loop's time
-per file (load + fill + save), and minus the bare ``fill_holes`` call alone.
+The overhead per file is the 1-worker batch's wall time, less its fixed cost (a batch of one
+file, less that file's bare time), over N, minus the bare loop's time per file (load + fill
++ save), and minus the bare ``fill_holes`` call alone.
 """
 
 from __future__ import annotations
@@ -82,6 +83,10 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
         numbers["bare"], numbers["bare_fill"] = _bare(paths, root / "bare1", threads=1)
         numbers["bare_all_threads"], _ = _bare(paths, root / "bare_all", threads=None)
         log(f"bare loop: {numbers['bare']:.2f} s ({numbers['bare_fill']:.2f} s in fill_holes)")
+        start = time.perf_counter()
+        _check(batch.run([str(paths[0])], str(root / "one"), workers=1, thumbnails=False))
+        numbers["fixed"] = time.perf_counter() - start - numbers["bare"] / count
+        log(f"one file through the batch: {numbers['fixed']:.2f} s of fixed cost")
         for workers in (1, 2):
             start = time.perf_counter()
             rows = batch.run(inputs, str(root / f"pool{workers}"), workers=workers, thumbnails=False)
@@ -118,8 +123,8 @@ def markdown(n: dict, command: str) -> str:
     def wall(seconds):
         return "—" if seconds is None else f"{seconds:.2f}"
 
-    overhead = (n["pool1"] - n["bare"]) / count * 1e3
-    overhead_fill = (n["pool1"] - n["bare_fill"]) / count * 1e3
+    overhead = (n["pool1"] - n["fixed"] - n["bare"]) / count * 1e3
+    overhead_fill = (n["pool1"] - n["fixed"] - n["bare_fill"]) / count * 1e3
     thumb = (n["pool1_thumbnails"] / n["thumb_files"] - n["pool1"] / count) * 1e3
     lines = [
         "## Many files (`holefill batch`)",
@@ -136,10 +141,11 @@ def markdown(n: dict, command: str) -> str:
         f"| `holefill batch --workers 2` | {wall(n['pool2'])} | {rate(n['pool2'])} |",
         f"| `holefill batch --scheduler local` (2-worker LocalCluster) | {wall(n['dask2'])} | {rate(n['dask2'])} |",
         "",
-        f"Per-file overhead of the batch machinery (1 worker, no thumbnails; worker start-up, hashing, the "
-        f"JSON report, the summary): {overhead:.1f} ms over the bare load + fill + save, {overhead_fill:.1f} ms "
-        f"over the bare `fill_holes` call (goal: under 20 ms). A thumbnail for index.html costs "
-        f"{thumb:.0f} ms more per file (matplotlib, in the worker).",
+        f"Per-file overhead of the batch machinery (1 worker, no thumbnails: hashing the input, sending the "
+        f"task, the JSON report, the atomic writes): {overhead:.1f} ms over the bare load + fill + save, "
+        f"{overhead_fill:.1f} ms over the bare `fill_holes` call (goal: under 20 ms), after a fixed cost of "
+        f"{n['fixed']:.2f} s per batch (starting the worker process and importing holefill, the summary). "
+        f"A thumbnail for index.html costs {thumb:.0f} ms more per file (matplotlib, in the worker).",
         "",
     ]
     return "\n".join(lines)

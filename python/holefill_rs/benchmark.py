@@ -1311,6 +1311,10 @@ def run(
     write_report(report, rows=rows, scaling=scaling_rows, names=names, skipped=skipped, tool_info=tool_info,
                  profile=profile, command=cmd, started=started, notes=notes, plots=plots, machine=machine,
                  quick=quick)
+    if not quick:  # the section "Many files": holefill batch on 200 generated files
+        from .bench_batch import append_to_report
+
+        append_to_report(report, 200, cmd, log)
     raw = dict(machine=machine, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
                                                        for k, v in profile.__dict__.items()},
                skipped=skipped, tools=tool_info, rows=rows, scaling=scaling_rows)
