@@ -80,8 +80,10 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
         root = Path(tmp)
         paths = make_files(root / "in", count)
         inputs = [str(root / "in")]
-        numbers["bare"], numbers["bare_fill"] = _bare(paths, root / "bare1", threads=1)
-        numbers["bare_all_threads"], _ = _bare(paths, root / "bare_all", threads=None)
+        # each bare loop twice, the faster kept: the first pass also pays for flushing the new inputs
+        numbers["bare"], numbers["bare_fill"] = min(_bare(paths, root / f"bare1_{k}", threads=1) for k in range(2))
+        numbers["bare_all_threads"], numbers["bare_fill_all_threads"] = min(
+            _bare(paths, root / f"bare_all_{k}", threads=None) for k in range(2))
         log(f"bare loop: {numbers['bare']:.2f} s ({numbers['bare_fill']:.2f} s in fill_holes)")
         start = time.perf_counter()
         _check(batch.run([str(paths[0])], str(root / "one"), workers=1, thumbnails=False))
@@ -105,6 +107,12 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
                 numbers["dask2"] = time.perf_counter() - start
             _check(rows)
             log(f"2-worker LocalCluster: {numbers['dask2']:.2f} s")
+        from .io import write_bytes_atomic
+
+        start = time.perf_counter()
+        for k in range(50):
+            write_bytes_atomic(root / "probe.json", b"{}\n")
+        numbers["atomic_write"] = (time.perf_counter() - start) / 50
         sample = [str(p) for p in paths[: max(1, count // 10)]]
         start = time.perf_counter()
         batch.run(sample, str(root / "thumbs"), workers=1, thumbnails=True)
@@ -139,13 +147,24 @@ def markdown(n: dict, command: str) -> str:
         f"{rate(n['bare_all_threads'])} |",
         f"| `holefill batch --workers 1` | {wall(n['pool1'])} | {rate(n['pool1'])} |",
         f"| `holefill batch --workers 2` | {wall(n['pool2'])} | {rate(n['pool2'])} |",
-        f"| `holefill batch --scheduler local` (2-worker LocalCluster) | {wall(n['dask2'])} | {rate(n['dask2'])} |",
+        f"| `holefill_rs.batch.run(client=...)` on a running 2-worker LocalCluster (its start not counted) | "
+        f"{wall(n['dask2'])} | {rate(n['dask2'])} |",
+        "",
+        f"The split: the `fill_holes` calls alone took {n['bare_fill']:.2f} s on one Rust thread and "
+        f"{n['bare_fill_all_threads']:.2f} s on all cores (file after file, one process). The batch takes "
+        f"the files in parallel instead, one worker per core, each on one thread: a worker per core with a "
+        f"Rust thread per core each would run cores x cores threads.",
         "",
         f"Per-file overhead of the batch machinery (1 worker, no thumbnails: hashing the input, sending the "
         f"task, the JSON report, the atomic writes): {overhead:.1f} ms over the bare load + fill + save, "
         f"{overhead_fill:.1f} ms over the bare `fill_holes` call (goal: under 20 ms), after a fixed cost of "
         f"{n['fixed']:.2f} s per batch (starting the worker process and importing holefill, the summary). "
         f"A thumbnail for index.html costs {thumb:.0f} ms more per file (matplotlib, in the worker).",
+        "",
+        f"Reading: these files are small (the fill takes {n['bare_fill'] / count * 1e3:.1f} ms each), so the "
+        f"disk sets the pace: one atomic write (temporary file, fsync, rename, fsync of the folder) took "
+        f"{n['atomic_write'] * 1e3:.1f} ms here, and the batch writes two per file (the mesh and its JSON "
+        f"report, which the bare loop does not write); most of the overhead is that second write.",
         "",
     ]
     return "\n".join(lines)
