@@ -208,3 +208,28 @@ def test_html_page_loads_in_chromium_with_a_row_and_a_thumbnail_per_file(tmp_pat
     assert ok == 2
     assert re.search(r'data-images-loaded="(\d+)"', dom).group(1) == str(ok)
     assert re.search(r'data-images-broken="(\d+)"', dom).group(1) == "0"
+
+
+def test_ctrl_c_keeps_the_finished_files_and_leaves_no_partial_one(tmp_path, sabotage):
+    import signal
+    import time
+
+    src = make_inputs(tmp_path / "in", good=("a.ply", "b.ply"), broken=False)
+    v, f = demo.make_shape(subdivisions=1)
+    save_mesh(str(src / "slow_c.ply"), v, f[:-3])  # the smallest file, so the last one taken
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "holefill_rs.cli", "batch", str(src), "-o", str(out),
+                             "--workers", "1", "--no-thumbnails"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 120
+    while not ((out / "a.ply.json").exists() and (out / "b.ply.json").exists()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)  # the worker is now inside the slow file
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
+    rows = rows_by_name(json.loads((out / "batch.json").read_text())["rows"])
+    assert rows["a.ply"]["status"] == rows["b.ply"]["status"] == "ok"
+    assert rows["slow_c.ply"]["status"] == "failed" and "interrupted" in rows["slow_c.ply"]["error"]
+    assert load_mesh(str(out / "a.ply"))[1].shape[0] == rows["a.ply"]["faces_after"]
+    assert not (out / "slow_c.ply").exists() and not list(out.rglob("*.tmp"))
