@@ -1333,6 +1333,10 @@ def run(
 
     with report.open("a") as fh:
         fh.write("\n".join(bench_repair.section(profile.open_models, models, log, quick=quick)) + "\n")
+    if not quick:  # the section "Many files": holefill batch on 200 generated files
+        from .bench_batch import append_to_report
+
+        append_to_report(report, 200, cmd, log)
     raw = dict(machine=machine, scale=scale_row, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)
                                                        for k, v in profile.__dict__.items()},
                skipped=skipped, tools=tool_info, rows=rows, scaling=scaling_rows)
