@@ -278,8 +278,20 @@ fn fill_holes<'py>(
     Ok((v, f, report.to_json()))
 }
 
-/// Repairs a mesh; returns `(vertices, faces, report_json, vertex_map)`: `vertex_map[i]`
-/// is the input vertex of output vertex `i`, or -1 for a vertex a patch added.
+/// What `repair` hands Python: the mesh, the report's JSON, the vertex and face maps and
+/// the faces' flips.
+type RepairArrays<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<i64>>,
+    String,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
+/// Repairs a mesh; returns `(vertices, faces, report_json, vertex_map, face_map, flipped)`:
+/// `vertex_map[i]` (`face_map[j]`) is the input vertex (face) of output vertex `i` (face
+/// `j`), or -1 for one a patch added; `flipped[j]` whether the cleaning flipped face `j`.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, keep_borders=false, max_rounds=8, threads=None))]
 #[allow(clippy::type_complexity)]
@@ -290,17 +302,17 @@ fn repair<'py>(
     keep_borders: bool,
     max_rounds: usize,
     threads: Option<usize>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, String, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<RepairArrays<'py>> {
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let options = crate::RepairOptions { keep_borders, max_rounds, threads };
     let (repaired, report) = run(py, move || crate::repair(&mesh, &options))?;
     let (v, f) = mesh_to_arrays(py, &repaired)?;
-    let map: Vec<i64> = report
-        .vertex_map
-        .iter()
-        .map(|&w| if w == crate::INVALID { -1 } else { w as i64 })
-        .collect();
-    Ok((v, f, report.to_json(), PyArray1::from_vec(py, map)))
+    let signed = |map: &[u32]| -> Vec<i64> {
+        map.iter().map(|&w| if w == crate::INVALID { -1 } else { w as i64 }).collect()
+    };
+    let (vertex_map, face_map) = (signed(&report.vertex_map), signed(&report.face_map));
+    let flipped = PyArray1::from_vec(py, report.face_flipped.clone());
+    Ok((v, f, report.to_json(), PyArray1::from_vec(py, vertex_map), PyArray1::from_vec(py, face_map), flipped))
 }
 
 /// Number of pairs of faces that intersect other than along shared vertices or edges

@@ -96,6 +96,12 @@ pub struct RepairReport {
     /// For each output vertex, the input vertex it is (an original, or a copy split off a
     /// pinch), or [`INVALID`] for a vertex that a patch added.
     pub vertex_map: Vec<u32>,
+    /// For each output face, the input face it is, or [`INVALID`] for a face that a patch
+    /// added.
+    pub face_map: Vec<u32>,
+    /// For each output face, whether the cleaning flipped it: its corners are then the
+    /// input face's corners 0, 2, 1.
+    pub face_flipped: Vec<bool>,
 }
 
 impl RepairReport {
@@ -218,7 +224,13 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
         ..FillOptions::default()
     };
     let mut vertex_origin = clean_origin;
-    let mut face_origin: Vec<u32> = (0..cleaned.triangles.len() as u32).collect();
+    // the input face of each face, and whether the cleaning flipped it (only the first
+    // cleaning orients; the rounds after it keep the orientation)
+    let mut flipped_input = vec![false; mesh.triangles.len()];
+    for (&f, &flip) in clean_maps.face.iter().zip(&clean_maps.flipped) {
+        flipped_input[f as usize] = flip;
+    }
+    let mut face_origin: Vec<u32> = clean_maps.face;
     let mut current = cleaned.clone();
     let mut round = 0;
     let mut last_pairs;
@@ -310,6 +322,8 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
     let (out, finished, maps) = clean_with_maps(&current, &finish)?;
     let origin = maps.vertex;
     report.vertex_map = origin.iter().map(|&v| vertex_origin[v as usize]).collect();
+    report.face_map = maps.face.iter().map(|&f| face_origin[f as usize]).collect();
+    report.face_flipped = report.face_map.iter().map(|&f| f != INVALID && flipped_input[f as usize]).collect();
     report.faces_removed =
         report.faces_removed_intersecting + report.faces_removed_widening + report.faces_removed_inside;
     report.area_removed_share = if total_area > 0.0 { removed_area / total_area } else { 0.0 };

@@ -332,3 +332,41 @@ def test_harmonic_interpolation_function():
         hf.harmonic_interpolation((out_v, out_f), fixed, values[:-1])
     with pytest.raises(hf.MeshError, match="no path"):
         hf.harmonic_interpolation((out_v, out_f), np.zeros(len(out_v), dtype=bool), values)
+
+
+def test_repair_keeps_colours_of_kept_vertices_and_colours_new_ones(tmp_path):
+    """``repair`` on a coloured mesh with a planted intersection (two spheres, one pushed
+    into the other): every kept vertex keeps its colour bit for bit, every kept face its
+    value, and the new vertices get interpolated colours; also through ``holefill repair``."""
+    from holefill_rs import cli, io
+
+    v1, f1 = sphere_with_holes([], subdivisions=3)
+    v2 = v1 * 0.6 + [0.9, 0.0, 0.0]
+    v, f = np.r_[v1, v2], np.r_[f1, f1 + len(v1)]
+    colour = lambda p: 255 * (0.5 + 0.25 * p @ DIRECTIONS.T)  # noqa: E731 (in [0, 255] on both spheres)
+    colours = np.c_[np.rint(colour(v)).astype(np.uint8), np.full(len(v), 255, np.uint8)]
+    face_id = np.arange(len(f), dtype=np.int32)
+    attrs = Attributes(vertex={"color": colours}, face={"id": face_id})
+    (out_v, out_f, out), report = hf.repair((v, f, attrs))
+    assert report.is_clean and report.faces_removed > 0, report.left
+    out.check(len(out_v), len(out_f))
+    kept = report.vertex_map >= 0
+    assert kept.any() and (~kept).any()
+    assert np.array_equal(out_v[kept], v[report.vertex_map[kept]])
+    assert same_bits(out.vertex["color"][kept], colours[report.vertex_map[kept]])
+    # a kept face keeps its value: the id of the input face it is
+    original = report.face_map >= 0
+    assert same_bits(out.face["id"][original], face_id[report.face_map[original]])
+    assert np.array_equal(np.sort(report.vertex_map[out_f[original]], axis=1),
+                          np.sort(f[report.face_map[original]], axis=1))
+    # new vertices: colours between the loop's, close to the linear colour
+    new = ~kept
+    expected = colour(out_v[new])
+    assert np.max(np.abs(out.vertex["color"][new, :3].astype(float) - expected)) < 0.1 * 255
+    assert "vertex color (harmonic)" in report.attributes.interpolated
+    # the command keeps them in the file
+    source, target = tmp_path / "two.ply", tmp_path / "solid.ply"
+    io.save_mesh(source, v, f, attributes=Attributes(vertex={"color": colours}))
+    assert cli.main(["repair", str(source), "-o", str(target), "-q"]) == 0
+    rv, rf, ra = io.load_mesh(target, attributes=True)
+    assert len(ra.vertex["color"]) == len(rv) and ra.vertex["color"].dtype == np.uint8

@@ -75,11 +75,13 @@ def repair(
     keep_borders: bool = False,
     max_rounds: int = 8,
     threads: Optional[int] = None,
-) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str, npt.NDArray[np.int64]]:
-    """Repaired ``(vertices, faces, report_json, vertex_map)``: closed (but for outer
-    borders with ``keep_borders``), manifold, oriented, without self-intersecting face
-    pairs where the report's ``left`` is empty. ``vertex_map[i]`` is the input vertex of
-    output vertex ``i``, or -1 for a vertex a patch added."""
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str, npt.NDArray[np.int64], npt.NDArray[np.int64],
+           npt.NDArray[np.bool_]]:
+    """Repaired ``(vertices, faces, report_json, vertex_map, face_map, flipped)``: closed
+    (but for outer borders with ``keep_borders``), manifold, oriented, without
+    self-intersecting face pairs where the report's ``left`` is empty. ``vertex_map[i]``
+    (``face_map[j]``) is the input vertex (face) of output vertex ``i`` (face ``j``), or -1
+    for one a patch added; ``flipped[j]`` whether the cleaning flipped face ``j``."""
 
 def laplacian_triplets(
     vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]

@@ -492,8 +492,9 @@ class RepairReport:
     ``pieces_removed_inside`` pieces left wholly inside another part), ``area_removed_share``
     of its area; ``rounds`` of removal and refilling ran and ``holes_filled`` holes were
     filled. ``left`` says what is still wrong and why (empty: closed, manifold, oriented,
-    no self-intersection); ``stages`` has the seconds per stage. ``vertex_map[i]`` is the
-    input vertex of output vertex ``i``, or -1 for a vertex a patch added."""
+    no self-intersection); ``stages`` has the seconds per stage. ``vertex_map[i]``
+    (``face_map[j]``) is the input vertex (face) of output vertex ``i`` (face ``j``), or -1
+    for one a patch added; ``attributes`` what became of the input's attributes."""
 
     input_vertices: int
     input_faces: int
@@ -516,6 +517,8 @@ class RepairReport:
     seconds: float
     clean: CleanReport
     vertex_map: np.ndarray
+    face_map: np.ndarray
+    attributes: Optional[AttributeReport] = None
 
     @property
     def is_clean(self) -> bool:
@@ -524,13 +527,15 @@ class RepairReport:
 
     def to_dict(self) -> dict:
         """Plain JSON-ready dictionary (without the vertex map)."""
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "clean")}
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "face_map", "clean", "attributes")}
         d["clean"] = self.clean.to_dict()
+        d["attributes"] = None if self.attributes is None else self.attributes.to_dict()
         return d
 
 
 def repair(
-    mesh: MeshLike, *, keep_borders: bool = False, max_rounds: int = 8, threads: Optional[int] = None
+    mesh: MeshLike, *, keep_borders: bool = False, max_rounds: int = 8, threads: Optional[int] = None,
+    attributes: Optional[Attributes] = None,
 ) -> Tuple[MeshLike, RepairReport]:
     """Repairs ``mesh`` into a clean solid and returns ``(repaired, report)``: cleaned,
     filled, every self-intersecting face pair resolved by removing the faces involved (and
@@ -538,15 +543,36 @@ def repair(
     the mesh is closed (but for the outer borders with ``keep_borders``), manifold,
     consistently oriented and has no self-intersection, or ``max_rounds`` rounds are done.
     Original vertices never move; every original face that takes no part in an
-    intersection is kept, but for those the report counts."""
+    intersection is kept, but for those the report counts.
+
+    The output lists the vertices and faces that come from the input first, then the new
+    ones. Attributes (as for :func:`fill_holes`) follow: the kept vertices, faces and
+    corners keep theirs bit for bit, the new ones get values as a fill's patches do; the
+    report's ``attributes`` says what was carried, interpolated and dropped."""
     if max_rounds < 0:
         raise MeshError(f"invalid option max_rounds: {max_rounds} is negative")
+    mesh, attrs = _split_attributes(mesh, attributes)
     vertices, faces = as_arrays(mesh)
-    v, f, raw, vertex_map = _core.repair(vertices, faces, keep_borders=bool(keep_borders),
-                                         max_rounds=int(max_rounds), threads=threads)
+    if attrs is not None:
+        attrs.check(len(vertices), len(faces))
+    v, f, raw, vertex_map, face_map, flipped = _core.repair(vertices, faces, keep_borders=bool(keep_borders),
+                                                            max_rounds=int(max_rounds), threads=threads)
+    # originals first (in their order of the output), then what the patches added
+    vertex_order = np.r_[np.flatnonzero(vertex_map >= 0), np.flatnonzero(vertex_map < 0)]
+    face_order = np.r_[np.flatnonzero(face_map >= 0), np.flatnonzero(face_map < 0)]
+    new_id = np.empty(len(v), dtype=np.int64)
+    new_id[vertex_order] = np.arange(len(v))
+    v, f = v[vertex_order], new_id[f[face_order]]
+    vertex_map, face_map, flipped = vertex_map[vertex_order], face_map[face_order], flipped[face_order]
     data = json.loads(raw)
     data["clean"] = CleanReport(**data["clean"])
-    return like(mesh, v, f), RepairReport(**data, vertex_map=vertex_map)
+    n0, m0 = int(np.count_nonzero(vertex_map >= 0)), int(np.count_nonzero(face_map >= 0))
+    data["attributes"] = None
+    if attrs is not None:
+        kept, kept_report = carry.after_clean(attrs, faces, f[:m0], vertex_map[:n0], face_map[:m0], flipped[:m0])
+        attrs, added_report = carry.after_fill(kept, v, f, n0, m0)
+        data["attributes"] = _merged(kept_report, added_report)
+    return _with_attributes(mesh, v, f, attrs), RepairReport(**data, vertex_map=vertex_map, face_map=face_map)
 
 
 def _scipy_sparse():

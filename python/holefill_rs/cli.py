@@ -220,12 +220,12 @@ def cmd_repair(args, console: Console) -> int:
 
     _check_output_path(args.output)
     with console.stage("reading", 1, 3):
-        mesh = io.load_mesh(args.input)
+        mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("repairing", 2, 3):
-        (vertices, faces), report = api.repair(mesh, keep_borders=args.keep_borders, max_rounds=args.max_rounds,
-                                               threads=args.threads)
+        (vertices, faces, attributes), report = api.repair(mesh, keep_borders=args.keep_borders,
+                                                           max_rounds=args.max_rounds, threads=args.threads)
     with console.stage("writing", 3, 3):
-        io.save_mesh(args.output, vertices, faces)
+        io.save_mesh(args.output, vertices, faces, attributes=attributes)
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
     r = report
@@ -238,6 +238,7 @@ def cmd_repair(args, console: Console) -> int:
     )
     for stage, seconds in r.stages.items():
         console.debug(f"  {stage}: {seconds:.3f} s")
+    _tell_attributes(console, r.attributes)
     for line in r.left:
         console.info(f"  left: {line}")
     return EXIT_HOLES_LEFT_OPEN if args.strict and r.left else 0
