@@ -18,12 +18,20 @@
 //!   around them, so the loop and the mesh's first ring around it are the boundary
 //!   condition and the patch meets the surface tangent-continuously (M. Botsch,
 //!   L. Kobbelt, *An intuitive framework for real-time freeform modeling*, SIGGRAPH 2004);
-//! - [`Fairing::Triharmonic`] (default) — the energy `∫|∇Δx|²`: `L M⁻¹ L M⁻¹ L x = 0` at
-//!   the new vertices, with the loop and two rings of the mesh as the boundary condition,
-//!   so the patch meets the surface curvature-continuously (Botsch & Kobbelt 2004, the
-//!   `k = 3` case). On the benchmark's cut holes it comes closest to the removed surface
-//!   (docs/BENCHMARKS.md); where its stronger continuity overshoots into the mesh the engine
-//!   falls back to the biharmonic patch ([`Fairing::fallbacks`]).
+//! - [`Fairing::Triharmonic`] — the energy `∫|∇Δx|²`: `L M⁻¹ L M⁻¹ L x = 0` at the new
+//!   vertices, with the loop and two rings of the mesh as the boundary condition, so the
+//!   patch meets the surface curvature-continuously (Botsch & Kobbelt 2004, the `k = 3`
+//!   case); where its stronger continuity overshoots into the mesh the engine falls back
+//!   to the biharmonic patch ([`Fairing::fallbacks`]);
+//! - [`Fairing::Auto`] (default) — the triharmonic or the thin-plate energy per hole,
+//!   whichever predicts the mesh around the hole better ([`choose_fairing`]): on smooth
+//!   meshes the triharmonic patch comes closest to the removed surface, on fine or noisy
+//!   scans, whose rings next to the loop carry noise rather than the shape, it continues
+//!   that noise and overshoots, and the thin plate is closer (docs/BENCHMARKS.md).
+//!
+//! The thin-plate and triharmonic systems are assembled as the normal equations of one
+//! sparse least-squares form, which also serves the choice, where the
+//! loop and a zone of the mesh around it are unknowns too.
 //!
 //! Cotangents are clamped to `[−cot 1°, cot 1°]` and edge weights to a small positive
 //! floor, so thin triangles neither blow the system up nor make it indefinite: every
@@ -33,7 +41,7 @@
 //! [`cotangent_laplacian`] and [`voronoi_areas`] give the same operators on a whole mesh
 //! (unclamped), for the Python side.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -58,18 +66,22 @@ pub enum Fairing {
     /// Thin-plate energy, tangent-continuous across the loop.
     Biharmonic,
     /// Energy of the Laplacian's gradient, curvature-continuous across the loop.
-    #[default]
     Triharmonic,
+    /// The triharmonic or the thin-plate energy, whichever predicts the mesh around the
+    /// hole better ([`choose_fairing`]).
+    #[default]
+    Auto,
 }
 
 impl Fairing {
     /// Every fairing.
-    pub const ALL: [Fairing; 5] = [
+    pub const ALL: [Fairing; 6] = [
         Fairing::None,
         Fairing::Implicit,
         Fairing::Harmonic,
         Fairing::Biharmonic,
         Fairing::Triharmonic,
+        Fairing::Auto,
     ];
 
     /// Lower-case name, as used by the CLI, Python and reports.
@@ -87,11 +99,13 @@ impl Fairing {
             Fairing::Harmonic => "harmonic",
             Fairing::Biharmonic => "biharmonic",
             Fairing::Triharmonic => "triharmonic",
+            Fairing::Auto => "auto",
         }
     }
 
     /// The lower-order fairings to fall back on, best first, where a patch faired with
-    /// this one is rejected (its stronger continuity can overshoot into the mesh).
+    /// this one is rejected (its stronger continuity can overshoot into the mesh); for
+    /// [`Fairing::Auto`], the fairings it chooses from.
     ///
     /// ```
     /// use holefill::Fairing;
@@ -101,6 +115,7 @@ impl Fairing {
     pub fn fallbacks(self) -> &'static [Fairing] {
         match self {
             Fairing::Triharmonic => &[Fairing::Biharmonic],
+            Fairing::Auto => &[Fairing::Triharmonic, Fairing::Biharmonic],
             _ => &[],
         }
     }
@@ -119,6 +134,19 @@ const WEIGHT_MIN: f64 = 1e-6;
 
 /// Backward-Euler steps of implicit fairing.
 const IMPLICIT_STEPS: usize = 3;
+
+/// Solves of the thin-plate and triharmonic fairings: the cotangent weights and masses of
+/// each are those of the surface the one before made (the first, of the fill method's
+/// patch), so that the operator is the faired surface's rather than that of a patch lying
+/// elsewhere (a CDT patch lifted from its plane). Measured on an icosphere with 5, 12 and
+/// 20 % cap holes at 1×, 4× and 16× the resolution: with one solve the default's Chamfer
+/// doubled from 1× to 16× (5.75 to 11.5 ×1e-3 of the diagonal at 12 %), with two it varies
+/// by under 7 %; a third gains under 3 %.
+const WEIGHT_SOLVES: usize = 2;
+
+/// The width of the zone around the loop that [`choose_fairing`] predicts, as a share of
+/// the hole's radius.
+const CHOICE_ZONE_SHARE: f64 = 0.25;
 
 /// Cotangent of the angle at `a` in the triangle `a, b, c`; zero for a degenerate one.
 fn cot_at(a: DVec3, b: DVec3, c: DVec3) -> f64 {
@@ -283,22 +311,30 @@ fn lumped_areas(points: &[DVec3], triangles: &[[u32; 3]]) -> Vec<f64> {
     area
 }
 
-/// The patch and, for the biharmonic (triharmonic) energy, one (two) rings of mesh faces
-/// around its loop, in one local numbering: loop vertices first (as in the patch), then the
-/// new vertices (the unknowns), then the ring vertices of the mesh.
+/// The patch and the mesh around its loop, in one local numbering: the loop vertices
+/// first (as in the patch), then the new vertices, then the mesh vertices of a zone around
+/// the loop that [`choose_fairing`] predicts, then the mesh vertices held fixed (the rings
+/// that complete the Laplacians of the others).
 struct Region {
     points: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
     n_loop: usize,
     n_free: usize,
+    n_zone: usize,
+    /// Whether each vertex has every one of its faces in the region, so that its Laplacian
+    /// is the mesh's (loop and new vertices always count as complete).
+    complete: Vec<bool>,
 }
 
 impl Region {
+    /// The patch with the mesh vertices within `zone_radius` of the loop (along mesh
+    /// edges) as its zone, and `rings` rings of mesh faces around the loop and the zone.
     fn new(
         mesh: &HalfEdgeMesh,
         hole: &Hole,
         patch: &Patch,
         rings: usize,
+        zone_radius: f64,
     ) -> Result<Region, Declined> {
         patch.check_belongs_to(mesh, hole, "fairing")?;
         let nb = patch.boundary.len();
@@ -307,7 +343,8 @@ impl Region {
                 "fairing: the patch does not belong to this hole",
             ));
         }
-        let nv = nb + patch.interior.len();
+        let n_free = patch.interior.len();
+        let nv = nb + n_free;
         if patch
             .triangles
             .iter()
@@ -320,22 +357,35 @@ impl Region {
         let mut points: Vec<DVec3> = patch.boundary.iter().map(|&v| mesh.position(v)).collect();
         points.extend(patch.interior.iter().map(|p| DVec3::from_array(*p)));
         let mut triangles = patch.triangles.clone();
+        let mut complete = vec![true; nv];
+        let mut n_zone = 0;
         if rings > 0 {
-            let loop_index: HashMap<u32, u32> = patch
-                .boundary
-                .iter()
-                .enumerate()
-                .map(|(i, &v)| (v, i as u32))
-                .collect();
             let nh = mesh.n_half_edges() as u32;
             if hole.half_edges.iter().any(|&h| h >= nh) {
                 return Err(Declined::new(
                     "fairing: the hole does not belong to this mesh",
                 ));
             }
-            // faces around the loop, then around the vertices of those faces, ...
-            let mut centres: Vec<u32> = hole.half_edges.iter().map(|&h| mesh.origin(h)).collect();
-            let mut visited: std::collections::HashSet<u32> = centres.iter().copied().collect();
+            let mut index: HashMap<u32, u32> = patch
+                .boundary
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (v, i as u32))
+                .collect();
+            let loop_vertices: Vec<u32> = hole.half_edges.iter().map(|&h| mesh.origin(h)).collect();
+            let zone = vertices_within(mesh, &loop_vertices, zone_radius);
+            for &v in &zone {
+                index.entry(mesh.original_vertex(v)).or_insert_with(|| {
+                    points.push(mesh.position(v));
+                    complete.push(true);
+                    points.len() as u32 - 1
+                });
+            }
+            n_zone = points.len() - nv;
+            // faces around the loop and the zone, then around the vertices of those
+            // faces, ...
+            let mut centres: Vec<u32> = loop_vertices.iter().chain(&zone).copied().collect();
+            let mut visited: HashSet<u32> = centres.iter().copied().collect();
             let mut faces: Vec<u32> = Vec::new();
             for ring in 0..rings {
                 let first = faces.len();
@@ -356,33 +406,75 @@ impl Region {
             }
             faces.sort_unstable();
             faces.dedup();
-            let mut ring: HashMap<u32, u32> = HashMap::new();
-            for f in faces {
+            let mut outside: Vec<u32> = Vec::new();
+            for &f in &faces {
                 let t = mesh.face_vertices(f).map(|v| {
-                    let original = mesh.original_vertex(v);
-                    if let Some(&i) = loop_index.get(&original) {
-                        i
-                    } else {
-                        *ring.entry(original).or_insert_with(|| {
-                            points.push(mesh.position(v));
-                            points.len() as u32 - 1
-                        })
-                    }
+                    *index.entry(mesh.original_vertex(v)).or_insert_with(|| {
+                        points.push(mesh.position(v));
+                        complete.push(true);
+                        outside.push(v);
+                        points.len() as u32 - 1
+                    })
                 });
                 triangles.push(t);
+            }
+            // a fixed vertex with a face outside the region has a Laplacian of its own
+            for &v in &outside {
+                let all_in = mesh
+                    .outgoing_half_edges(v)
+                    .filter_map(|e| mesh.face(e))
+                    .all(|f| faces.binary_search(&f).is_ok());
+                if !all_in {
+                    complete[index[&mesh.original_vertex(v)] as usize] = false;
+                }
             }
         }
         Ok(Region {
             points,
             triangles,
             n_loop: nb,
-            n_free: patch.interior.len(),
+            n_free,
+            n_zone,
+            complete,
         })
     }
 
     fn is_free(&self, v: u32) -> bool {
         (v as usize) >= self.n_loop && (v as usize) < self.n_loop + self.n_free
     }
+}
+
+/// The mesh vertices other than `sources` within `radius` of them along mesh edges
+/// (Dijkstra), nearest first.
+fn vertices_within(mesh: &HalfEdgeMesh, sources: &[u32], radius: f64) -> Vec<u32> {
+    if !(radius > 0.0) {
+        return Vec::new();
+    }
+    let mut distance: HashMap<u32, f64> = sources.iter().map(|&v| (v, 0.0)).collect();
+    let mut queue: std::collections::BinaryHeap<(std::cmp::Reverse<u64>, u32)> =
+        sources.iter().map(|&v| (std::cmp::Reverse(0u64), v)).collect();
+    let mut out = Vec::new();
+    // non-negative distances order like their bit patterns
+    while let Some((std::cmp::Reverse(bits), v)) = queue.pop() {
+        let d = f64::from_bits(bits);
+        if d > distance[&v] {
+            continue;
+        }
+        if d > 0.0 {
+            out.push(v);
+        }
+        for u in mesh.one_ring(v) {
+            let du = d + (mesh.position(u) - mesh.position(v)).length();
+            if du <= radius && distance.get(&u).is_none_or(|&old| du < old) {
+                distance.insert(u, du);
+                queue.push((std::cmp::Reverse(du.to_bits()), u));
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out.sort_by(|a, b| distance[a].total_cmp(&distance[b]).then(a.cmp(b)));
+    out
 }
 
 /// A symmetric weighted graph in compressed rows: the off-diagonal part of a Laplacian.
@@ -550,17 +642,6 @@ impl Accumulator {
         self.rows.clear();
         out
     }
-
-    /// Moves the column into `out` and clears the accumulator.
-    fn drain_into(&mut self, out: &mut LowerColumns) {
-        for &r in &self.rows {
-            out.push(r, self.value[r]);
-            self.value[r] = 0.0;
-            self.seen[r] = false;
-        }
-        self.rows.clear();
-        out.end_column();
-    }
 }
 
 /// Right-hand side layout: column-major `n × 3` per right-hand side of points, the
@@ -657,166 +738,125 @@ fn harmonic(region: &Region, loads: &[Vec<DVec3>]) -> Result<Vec<Vec<DVec3>>, De
     Ok(solutions(&b, n))
 }
 
-/// `L M⁻¹ L x = 0` at the free vertices: the normal equations `Bᵀ M⁻¹ B x_f = −Bᵀ M⁻¹ L_fixed
-/// x_fixed` of the rows `B` of `L` at the free and loop vertices (whose one-rings are
-/// complete in the region), assembled column by column; with a `pressure` (force per unit
-/// area at each free vertex), `M p` joins the right-hand side — a thin plate under that
-/// load. The unloaded solution, then one per load of `loads`, from one factorisation.
-fn biharmonic(region: &Region, loads: &[Vec<DVec3>]) -> Result<Vec<Vec<DVec3>>, Declined> {
+/// The minimum of the thin-plate (`order` 2, `∫|Δx|²`) or triharmonic (`order` 3,
+/// `∫|∇Δx|²`) energy over the region, for the new vertices and the zone's (and the loop's,
+/// with `loop_free`); the rest stays fixed.
+///
+/// Discretely, with `L` the clamped cotangent Laplacian and `M` the Voronoi masses of the
+/// region and `R` the vertices whose faces are all in it (the rows where `L` is the
+/// mesh's): the thin plate is `Σ_{r∈R} |(L x)_r|² / M_r` and the triharmonic energy
+/// `Σ_{rs} w_rs |y_r − y_s|²` over the edges between vertices of `R`, `y = M⁻¹ L x`
+/// (Botsch & Kobbelt's `L M⁻¹ L x = 0` and `L M⁻¹ L M⁻¹ L x = 0` at the unknowns). Both
+/// are `|B x|²` for a sparse `B`, so the minimum solves `(Bᵀ B)_{uu} x_u = −(Bᵀ B)_{uf}
+/// x_f` for the unknowns `u` and the fixed `f`, symmetric positive definite, assembled by
+/// columns (Gustavson's product). With a pressure `p` per load (force per unit area at
+/// each new vertex), `M p` joins the right-hand side (a thin plate under that load). The
+/// unloaded solution, then one per load, from one factorisation: the positions of the
+/// unknowns in the region's order.
+fn polyharmonic(
+    region: &Region,
+    order: usize,
+    loop_free: bool,
+    loads: &[Vec<DVec3>],
+) -> Result<Vec<Vec<DVec3>>, Declined> {
     let edges = cotangent_edges(&region.points, &region.triangles, true);
     let nv = region.points.len();
     let graph = Graph::new(nv, &edges);
     let (nb, n) = (region.n_loop, region.n_free);
-    let rows = nb + n;
+    // the unknowns: the loop's vertices (with `loop_free`), the new ones and the zone's
+    let first = if loop_free { 0 } else { nb };
+    let unknowns = nb + n + region.n_zone - first;
+    let is_unknown = |v: usize| v >= first && v < first + unknowns;
     let mass = vertex_areas(region);
-    if mass[..rows].iter().any(|&m| !(m > 0.0)) {
+    if mass[..nb + n].iter().any(|&m| !(m > 0.0)) {
         return Err(Declined::new("fairing: a vertex has no area"));
     }
-    let diag: Vec<f64> = (0..rows as u32).map(|r| -graph.degree(r)).collect();
-    // (L x_fixed)_r / M_r for each row r
-    let fixed_part: Vec<DVec3> = (0..rows as u32)
-        .map(|r| {
-            let mut s = if region.is_free(r) {
-                DVec3::ZERO
-            } else {
-                diag[r as usize] * region.points[r as usize]
-            };
-            for (u, w) in graph.row(r) {
-                if !region.is_free(u) {
-                    s += w * region.points[u as usize];
-                }
-            }
-            s / mass[r as usize]
-        })
-        .collect();
-    let mut a = LowerColumns::with_capacity(n, 20 * n);
-    let mut b = vec![0.0; 3 * n * (1 + loads.len())];
-    let mut acc = Accumulator::new(n);
-    for i in 0..n {
-        let v = (nb + i) as u32;
-        let mut rhs = DVec3::ZERO;
-        // rows r with L_rv != 0: v itself and its neighbours (all loop or free)
-        let rows_of_v = std::iter::once((v, diag[v as usize])).chain(graph.row(v));
-        for (r, l_rv) in rows_of_v {
-            if r as usize >= rows {
-                continue;
-            }
-            rhs -= l_rv * fixed_part[r as usize];
-            let scale = l_rv / mass[r as usize];
-            if region.is_free(r) && r >= v {
-                acc.add(r as usize - nb, scale * diag[r as usize]);
-            }
-            for (c, l_rc) in graph.row(r) {
-                if region.is_free(c) && c >= v {
-                    acc.add(c as usize - nb, scale * l_rc);
-                }
-            }
-        }
-        acc.drain_into(&mut a);
-        set_row(&mut b, n, i, rhs);
-        for (k, pressure) in loads.iter().enumerate() {
-            set_row(&mut b[3 * n * (k + 1)..], n, i, rhs + mass[v as usize] * pressure[i]);
-        }
-    }
-    solve_spd(&a, &mut b)?;
-    Ok(solutions(&b, n))
-}
-
-/// `L M⁻¹ L M⁻¹ L x = 0` at the free vertices, the minimum of the discrete energy
-/// `∫|∇Δx|²` = `yᵀ(−L)y` with `y = M⁻¹ L x`: the normal equations `Cᵀ K C x_f = −Cᵀ K y_c`
-/// with `C = M⁻¹ L[S, f]` (the Laplacian that the free vertices contribute at the rows `S`
-/// of the free and loop vertices), `K = −L[S, S]` and `y_c` the Laplacian of the fixed
-/// vertices alone (at `S` and the first mesh ring, whose one-rings the region's second
-/// ring completes). Symmetric positive definite like the others.
-fn triharmonic(region: &Region) -> Result<Vec<DVec3>, Declined> {
-    let edges = cotangent_edges(&region.points, &region.triangles, true);
-    let nv = region.points.len();
-    let graph = Graph::new(nv, &edges);
-    let (nb, n) = (region.n_loop, region.n_free);
-    let rows = nb + n;
-    let mass = vertex_areas(region);
+    let is_row: Vec<bool> = (0..nv).map(|v| region.complete[v] && mass[v] > 0.0).collect();
     let degree: Vec<f64> = (0..nv as u32).map(|r| graph.degree(r)).collect();
-    // the first ring: fixed vertices next to a loop vertex; their Laplacian enters K y_c
-    let mut first_ring = vec![false; nv];
-    for r in 0..nb as u32 {
-        for (u, _) in graph.row(r) {
-            if u as usize >= rows {
-                first_ring[u as usize] = true;
-            }
+    // the rows of B that involve an unknown, compressed
+    let mut b_start = vec![0usize];
+    let mut b_entries: Vec<(u32, f64)> = Vec::new();
+    let mut acc = Accumulator::new(nv);
+    let add_laplacian = |acc: &mut Accumulator, r: u32, scale: f64| {
+        acc.add(r as usize, -degree[r as usize] * scale);
+        for (u, w) in graph.row(r) {
+            acc.add(u as usize, w * scale);
         }
-    }
-    let needs_mass = |v: usize| v < rows || first_ring[v];
-    if (0..nv).any(|v| needs_mass(v) && !(mass[v] > 0.0)) {
-        return Err(Declined::new("fairing: a vertex has no area"));
-    }
-    // y_c: (L x_fixed)_t / M_t at the rows and the first ring
-    let fixed_laplacian: Vec<DVec3> = (0..nv as u32)
-        .map(|t| {
-            if !needs_mass(t as usize) {
-                return DVec3::ZERO;
-            }
-            let mut s = if region.is_free(t) {
-                DVec3::ZERO
-            } else {
-                -degree[t as usize] * region.points[t as usize]
-            };
-            for (u, w) in graph.row(t) {
-                if !region.is_free(u) {
-                    s += w * region.points[u as usize];
-                }
-            }
-            s / mass[t as usize]
-        })
-        .collect();
-    // z = K y_c at the rows S (K = −L, y_c also outside S)
-    let z: Vec<DVec3> = (0..rows as u32)
-        .map(|r| {
-            let mut s = degree[r as usize] * fixed_laplacian[r as usize];
-            for (t, w) in graph.row(r) {
-                s -= w * fixed_laplacian[t as usize];
-            }
-            s
-        })
-        .collect();
-    // column v of C: (row, value) pairs
-    let c_column = |v: u32| {
-        std::iter::once((v, -degree[v as usize] / mass[v as usize]))
-            .chain(graph.row(v).map(|(r, w)| (r, w / mass[r as usize])))
     };
-    let mut a = LowerColumns::with_capacity(n, 40 * n);
-    let mut b = vec![0.0; 3 * n];
-    let mut kc = Accumulator::new(rows);
-    let mut acc = Accumulator::new(n);
-    for i in 0..n {
-        let v = (nb + i) as u32;
+    let mut push_row = |acc: &mut Accumulator| {
+        let row = acc.drain();
+        if row.iter().any(|&(c, _)| is_unknown(c)) {
+            b_entries.extend(row.into_iter().map(|(c, v)| (c as u32, v)));
+            b_start.push(b_entries.len());
+        }
+    };
+    if order == 2 {
+        for r in (0..nv as u32).filter(|&r| is_row[r as usize]) {
+            add_laplacian(&mut acc, r, 1.0 / mass[r as usize].sqrt());
+            push_row(&mut acc);
+        }
+    } else {
+        for &(r, s, w) in &edges {
+            if is_row[r as usize] && is_row[s as usize] {
+                let c = w.sqrt();
+                add_laplacian(&mut acc, r, c / mass[r as usize]);
+                add_laplacian(&mut acc, s, -c / mass[s as usize]);
+                push_row(&mut acc);
+            }
+        }
+    }
+    // the rows of B at each unknown column
+    let mut column_start = vec![0usize; unknowns + 1];
+    for &(c, _) in &b_entries {
+        if is_unknown(c as usize) {
+            column_start[c as usize - first + 1] += 1;
+        }
+    }
+    for i in 0..unknowns {
+        column_start[i + 1] += column_start[i];
+    }
+    let mut column_rows = vec![(0u32, 0.0f64); column_start[unknowns]];
+    let mut fill = column_start.clone();
+    for row in 0..b_start.len() - 1 {
+        for &(c, v) in &b_entries[b_start[row]..b_start[row + 1]] {
+            if is_unknown(c as usize) {
+                let k = &mut fill[c as usize - first];
+                column_rows[*k] = (row as u32, v);
+                *k += 1;
+            }
+        }
+    }
+    let mut a = LowerColumns::with_capacity(unknowns, 60 * unknowns);
+    let mut b = vec![0.0; 3 * unknowns * (1 + loads.len())];
+    let mut q = Accumulator::new(nv);
+    for i in 0..unknowns {
+        let v = first + i;
+        // column v of BᵀB
+        for &(row, b_rv) in &column_rows[column_start[i]..column_start[i + 1]] {
+            let row = row as usize;
+            for &(c, value) in &b_entries[b_start[row]..b_start[row + 1]] {
+                q.add(c as usize, b_rv * value);
+            }
+        }
         let mut rhs = DVec3::ZERO;
-        for (r, c_rv) in c_column(v) {
-            rhs -= c_rv * z[r as usize];
-            // (K C)_{s v} for s in S
-            kc.add(r as usize, degree[r as usize] * c_rv);
-            for (s, w) in graph.row(r) {
-                if (s as usize) < rows {
-                    kc.add(s as usize, -w * c_rv);
+        for (c, q_cv) in q.drain() {
+            if is_unknown(c) {
+                if c >= v {
+                    a.push(c - first, q_cv);
                 }
+            } else {
+                rhs -= q_cv * region.points[c];
             }
         }
-        // column v of Cᵀ K C: Σ_s C_su (K C)_sv over the free u ≥ v
-        for (s, kc_sv) in kc.drain() {
-            let s = s as u32;
-            if region.is_free(s) && s >= v {
-                acc.add(s as usize - nb, -degree[s as usize] / mass[s as usize] * kc_sv);
-            }
-            for (u, w) in graph.row(s) {
-                if region.is_free(u) && u >= v {
-                    acc.add(u as usize - nb, w / mass[s as usize] * kc_sv);
-                }
-            }
+        a.end_column();
+        set_row(&mut b, unknowns, i, rhs);
+        for (k, pressure) in loads.iter().enumerate() {
+            let load = if region.is_free(v as u32) { mass[v] * pressure[v - nb] } else { DVec3::ZERO };
+            set_row(&mut b[3 * unknowns * (k + 1)..], unknowns, i, rhs + load);
         }
-        acc.drain_into(&mut a);
-        set_row(&mut b, n, i, rhs);
     }
     solve_spd(&a, &mut b)?;
-    Ok((0..n).map(|i| get_row(&b, n, i)).collect())
+    Ok(solutions(&b, unknowns))
 }
 
 /// Desbrun et al.'s implicit fairing: `IMPLICIT_STEPS` steps of `(I − λdt L) x' = x` with
@@ -881,6 +921,62 @@ fn implicit(region: &Region) -> Result<Vec<DVec3>, Declined> {
     Ok(points[nb..nb + n].to_vec())
 }
 
+/// The radius of the disc with the area of `patch` (its loop vertices taken from `mesh`).
+fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
+    let nb = patch.boundary.len();
+    let point = |v: u32| match patch.boundary.get(v as usize) {
+        Some(&m) if (m as usize) < mesh.n_vertices() => mesh.position(m),
+        Some(_) => DVec3::ZERO,
+        None => patch
+            .interior
+            .get(v as usize - nb)
+            .map_or(DVec3::ZERO, |p| DVec3::from_array(*p)),
+    };
+    let area: f64 = patch
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(point);
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum();
+    (area / std::f64::consts::PI).sqrt()
+}
+
+/// The fairing that [`Fairing::Auto`] uses for `patch` (a patch of `hole` in `mesh`):
+/// [`Fairing::Triharmonic`] or [`Fairing::Biharmonic`], whichever predicts the mesh
+/// around the hole better. A cross-validation: the mesh within [`CHOICE_ZONE_SHARE`] of
+/// the hole's radius around the loop is taken out too, the widened hole (the patch, the
+/// loop and that zone) is faired with each energy from the rings beyond it, and the one
+/// whose surface comes closer to the zone and the loop as they are (area-weighted squared
+/// distance of their vertices) is chosen. The curvature continuity of the triharmonic
+/// patch carries the curvature of the rings next to the loop into the hole: where the mesh
+/// is smooth at the scale of the hole that continues its shape, where it is noisy or
+/// detailed at a finer scale (a scan) it continues the noise, overshoots, and predicts the
+/// zone worse than the thin plate. A patch without new vertices, or a hole without mesh
+/// around it to predict, gets the triharmonic one; a solve that fails is [`Declined`].
+pub fn choose_fairing(mesh: &HalfEdgeMesh, hole: &Hole, patch: &Patch) -> Result<Fairing, Declined> {
+    let zone = CHOICE_ZONE_SHARE * patch_radius(mesh, patch);
+    let mut best = (f64::INFINITY, Fairing::Triharmonic);
+    for (order, rings, fairing) in [(3, 2, Fairing::Triharmonic), (2, 1, Fairing::Biharmonic)] {
+        let region = Region::new(mesh, hole, patch, rings, zone)?;
+        if region.n_free == 0 || region.n_zone == 0 {
+            return Ok(Fairing::Triharmonic);
+        }
+        let predicted = polyharmonic(&region, order, true, &[])?.swap_remove(0);
+        let mass = vertex_areas(&region);
+        let (nb, n) = (region.n_loop, region.n_free);
+        let error: f64 = (0..nb)
+            .chain(nb + n..nb + n + region.n_zone)
+            .map(|v| mass[v] * (predicted[v] - region.points[v]).length_squared())
+            .sum();
+        if error < best.0 {
+            best = (error, fairing);
+        }
+    }
+    Ok(best.1)
+}
+
 /// Fairs the new vertices of `patch` (a patch of `hole` in `mesh`) with the energy
 /// `fairing`; the loop and the mesh never move, and the triangles stay as they are.
 ///
@@ -922,21 +1018,37 @@ pub fn fair_patch(
     if fairing == Fairing::None {
         return Ok(patch.clone());
     }
+    let fairing = if fairing == Fairing::Auto {
+        choose_fairing(mesh, hole, patch)?
+    } else {
+        fairing
+    };
     let rings = match fairing {
         Fairing::Biharmonic => 1,
         Fairing::Triharmonic => 2,
         _ => 0,
     };
-    let region = Region::new(mesh, hole, patch, rings)?;
+    let mut region = Region::new(mesh, hole, patch, rings, 0.0)?;
     if region.n_free == 0 {
         return Ok(patch.clone());
     }
+    let order = match fairing {
+        Fairing::Biharmonic => 2,
+        Fairing::Triharmonic => 3,
+        _ => 0,
+    };
     let interior = match fairing {
         Fairing::Harmonic => harmonic(&region, &[])?.swap_remove(0),
-        Fairing::Biharmonic => biharmonic(&region, &[])?.swap_remove(0),
-        Fairing::Triharmonic => triharmonic(&region)?,
+        Fairing::Biharmonic | Fairing::Triharmonic => {
+            let nb = region.n_loop;
+            for _ in 1..WEIGHT_SOLVES {
+                let x = polyharmonic(&region, order, false, &[])?.swap_remove(0);
+                region.points[nb..nb + region.n_free].copy_from_slice(&x[..region.n_free]);
+            }
+            polyharmonic(&region, order, false, &[])?.swap_remove(0)[..region.n_free].to_vec()
+        }
         Fairing::Implicit => implicit(&region)?,
-        Fairing::None => return Ok(patch.clone()),
+        Fairing::None | Fairing::Auto => return Ok(patch.clone()),
     };
     Ok(Patch {
         boundary: patch.boundary.clone(),
@@ -1003,7 +1115,7 @@ pub fn inflate_patch(
 ) -> Result<Vec<Patch>, Declined> {
     let solve = match energy {
         Fairing::Harmonic => harmonic,
-        Fairing::Biharmonic => biharmonic,
+        Fairing::Biharmonic => |region: &Region, loads: &[Vec<DVec3>]| polyharmonic(region, 2, false, loads),
         other => {
             return Err(Declined::new(format!(
                 "inflation: the {} fairing has no pressure form",
@@ -1017,7 +1129,7 @@ pub fn inflate_patch(
             "inflation: the direction or a height is not usable",
         ));
     }
-    let region = Region::new(mesh, hole, patch, usize::from(energy == Fairing::Biharmonic))?;
+    let region = Region::new(mesh, hole, patch, usize::from(energy == Fairing::Biharmonic), 0.0)?;
     if region.n_free == 0 {
         return Err(Declined::new("inflation: the patch has no new vertex to move"));
     }

@@ -189,7 +189,7 @@ fn clean<'py>(
 /// the result are the input's (cleaned with `clean_first`), unchanged and in order.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, method="auto", max_hole_edges=None, max_hole_diameter=None,
-    keep_borders=false, holes=None, threads=None, fair="triharmonic", refine=true, density=1.0,
+    keep_borders=false, holes=None, threads=None, fair="auto", refine=true, density=1.0,
     clean_first=false, fill_pierced_loops=false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn fill_holes<'py>(

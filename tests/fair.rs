@@ -78,7 +78,7 @@ fn biharmonic_and_triharmonic_fairing_restore_a_sphere_cap_within_one_percent() 
             .fold(0.0, f64::max)
     };
     let before = radial_error(&patch);
-    for fairing in [Fairing::Biharmonic, Fairing::Triharmonic] {
+    for fairing in [Fairing::Biharmonic, Fairing::Triharmonic, Fairing::Auto] {
         let faired = fair_patch(&he, &hole, &patch, fairing).unwrap();
         assert_eq!(faired.boundary, patch.boundary);
         assert_eq!(faired.triangles, patch.triangles);
@@ -270,7 +270,10 @@ fn the_default_pipeline_restores_a_sphere_cap() {
     let (out, report) = fill_holes(&cut, &FillOptions::default()).unwrap();
     assert_eq!(report.filled(), 1);
     let h = &report.holes[0];
-    assert!(h.refined && h.fairing == Fairing::Triharmonic, "{h:?}");
+    assert!(
+        h.refined && matches!(h.fairing, Fairing::Triharmonic | Fairing::Biharmonic),
+        "{h:?}"
+    );
     assert_closed_manifold(&out, "sphere");
     let worst = out.positions[cut.positions.len()..]
         .iter()

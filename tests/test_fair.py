@@ -23,24 +23,25 @@ def sphere_with_hole(r: float = 1.5, share: float = 0.05):
     return np.asarray(sphere.vertices), np.asarray(sphere.faces)[keep]
 
 
-def test_default_fill_is_refined_and_triharmonic():
+def test_default_fill_is_refined_and_faired_with_the_chosen_order():
     vertices, faces = sphere_with_hole()
     (v, f), report = hf.fill_holes((vertices, faces))
     assert report.filled == 1
     hole = report.holes[0]
-    assert hole.refined and hole.fairing == "triharmonic" and hole.shape_note is None
+    assert hole.refined and hole.fairing in ("triharmonic", "biharmonic") and hole.shape_note is None
     new = v[len(vertices):]
     assert len(new) > 10
     assert np.abs(np.linalg.norm(new, axis=1) / 1.5 - 1).max() < 0.01
-    assert hole.to_dict()["fairing"] == "triharmonic"
+    assert hole.to_dict()["fairing"] == hole.fairing
 
 
-@pytest.mark.parametrize("fair", ["none", "implicit", "harmonic", "biharmonic", "triharmonic"])
+@pytest.mark.parametrize("fair", ["none", "implicit", "harmonic", "biharmonic", "triharmonic", "auto"])
 def test_every_fairing_closes_the_hole(fair):
     vertices, faces = sphere_with_hole()
     (v, f), report = hf.fill_holes((vertices, faces), fair=fair)
     assert report.filled == 1
-    assert report.holes[0].fairing in (fair, "none")
+    chosen = ("triharmonic", "biharmonic") if fair == "auto" else (fair,)
+    assert report.holes[0].fairing in (*chosen, "none")
     assert trimesh.Trimesh(v, f, process=False).is_watertight
     assert np.array_equal(v[: len(vertices)], vertices)
 
@@ -78,7 +79,7 @@ def test_cli_fill_options(tmp_path):
     r = run_cli("fill", src, "-o", out, "--report", rep, "--density", "1.5", "--refine", "-q")
     assert r.returncode == 0, r.stderr
     hole = json.loads(rep.read_text())["holes"][0]
-    assert hole["fairing"] == "triharmonic" and hole["refined"] is True
+    assert hole["fairing"] in ("triharmonic", "biharmonic") and hole["refined"] is True
     for bad in (["--fair", "cubic"], ["--density", "0"], ["--density", "x"]):
         r = run_cli("fill", src, "-o", tmp_path / "never.obj", *bad)
         assert r.returncode == 2 and not (tmp_path / "never.obj").exists()

@@ -41,7 +41,7 @@ def fill_holes(
     keep_borders: bool = False,
     holes: Optional[List[int]] = None,
     threads: Optional[int] = None,
-    fair: str = "triharmonic",
+    fair: str = "auto",
     refine: bool = True,
     density: float = 1.0,
     clean_first: bool = False,
@@ -51,7 +51,7 @@ def fill_holes(
     (cleaned non-destructively first with ``clean_first``; the report's ``clean`` says
     how), unchanged and in order, then the patches'. ``method``: auto, cdt, split, afm, eafm or
     minweight. Each patch is refined to the ring's edge length times ``density`` (when
-    ``refine``) and faired with ``fair``: triharmonic, biharmonic, harmonic, implicit or none. Each hole
+    ``refine``) and faired with ``fair``: auto (triharmonic or biharmonic per hole), triharmonic, biharmonic, harmonic, implicit or none. Each hole
     of the report has ``refined``, ``fairing`` and ``shape_note`` (why a finished patch was
     dropped for a less finished one, or null)."""
 

@@ -213,7 +213,7 @@ def clean(mesh: MeshLike, *, non_destructive: bool = False, **options: Any) -> T
 
 
 FILL_METHODS = ("auto", "cdt", "split", "afm", "eafm", "minweight")
-FAIRINGS = ("triharmonic", "biharmonic", "harmonic", "implicit", "none")
+FAIRINGS = ("auto", "triharmonic", "biharmonic", "harmonic", "implicit", "none")
 
 
 @dataclass
@@ -281,7 +281,7 @@ def fill_holes(
     holes: Optional[Sequence[int]] = None,
     threads: Optional[int] = None,
     clean_first: bool = True,
-    fair: str = "triharmonic",
+    fair: str = "auto",
     refine: bool = True,
     density: float = 1.0,
     fill_pierced_loops: bool = False,
@@ -297,9 +297,11 @@ def fill_holes(
 
     Each patch is then refined to the density of the mesh around its hole (``refine``;
     ``density`` scales the target edge length: 2.0 gives edges twice as long) and faired
-    (``fair``: ``"triharmonic"`` — curvature-continuous across the border, the default —,
-    ``"biharmonic"`` — thin plate, tangent-continuous —, ``"harmonic"`` — membrane —,
-    ``"implicit"`` — Desbrun et al.'s implicit fairing — or ``"none"``). A triharmonic
+    (``fair``: ``"auto"``, the default — per hole the triharmonic or the biharmonic one,
+    whichever predicts the mesh around the hole better —, ``"triharmonic"`` —
+    curvature-continuous across the border —, ``"biharmonic"`` — thin plate,
+    tangent-continuous —, ``"harmonic"`` — membrane —, ``"implicit"`` — Desbrun et al.'s
+    implicit fairing — or ``"none"``; the hole's ``fairing`` says which was used). A triharmonic
     patch that would intersect or fold is replaced by the biharmonic one, a faired patch by
     the refined one and that by the method's own; ``auto`` tries its other methods for a
     refined and faired patch before keeping an unfaired one, and the hole's ``shape_note``

@@ -31,9 +31,10 @@ import numpy as np
 
 from . import evaluate as ev
 
-CLOSED_MODELS = ("spot", "cow", "homer", "fandisk", "rocker-arm")
+CLOSED_MODELS = ("spot", "cow", "homer", "fandisk", "rocker-arm", "armadillo", "stanford-bunny-closed",
+                 "stanford-bunny-closed-x4", "stanford-bunny-closed-noisy", "armadillo-x4", "armadillo-noisy")
 OPEN_MODELS = ("stanford-bunny", "alligator", "woody", "teapot", "suzanne", "beetle")
-RATIOS = (0.01, 0.03, 0.05, 0.10, 0.15)
+RATIOS = (0.005, 0.01, 0.03, 0.05, 0.10, 0.15)
 GENERATED_MODELS = ("icosphere",)
 
 
@@ -59,7 +60,7 @@ class Profile:
 
 
 FULL = Profile()
-QUICK = Profile(closed_models=("spot", "fandisk"), open_models=("woody", "stanford-bunny"), seeds=1,
+QUICK = Profile(closed_models=("spot", "fandisk", "armadillo-noisy"), open_models=("woody", "stanford-bunny"), seeds=1,
                 n_samples=1024, emd_samples=512, repeats_open=1, warmups_open=1, timeout_s=60.0,
                 boundary_sizes=(100, 300, 1000, 3000), mesh_sizes=(10_000, 100_000, 300_000),
                 scaling_cap_s=3.0, scaling_peers=2)
@@ -260,19 +261,80 @@ def icosphere(subdivisions: int) -> Tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
+def subdivide(vertices: np.ndarray, faces: np.ndarray, levels: int = 1) -> Tuple[np.ndarray, np.ndarray]:
+    """Midpoint subdivision, ``4**levels`` faces per face: the same piecewise-flat surface
+    at a finer resolution (edges halved per level, orientation kept). Vertices come first
+    in their order, then one per edge of each level."""
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    for _ in range(levels):
+        edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+        uniq, inv = np.unique(edges, axis=0, return_inverse=True)
+        inv = inv.reshape(-1) + len(v)
+        m = len(f)
+        a, b, c = inv[:m], inv[m:2 * m], inv[2 * m:]
+        v = np.vstack([v, v[uniq].mean(axis=1)])
+        f = np.concatenate([np.c_[f[:, 0], a, c], np.c_[f[:, 1], b, a], np.c_[f[:, 2], c, b], np.c_[a, b, c]])
+    return v, f
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals (zero where a vertex has no face area)."""
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(n, f[:, k], fn)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+def add_normal_noise(vertices: np.ndarray, faces: np.ndarray, share: float, seed: int = 0) -> np.ndarray:
+    """The vertices moved along their normals by normal (Gaussian) noise of standard
+    deviation ``share`` of the bounding-box diagonal: a scan's measurement noise."""
+    v = np.asarray(vertices, dtype=np.float64)
+    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    rng = np.random.default_rng(seed)
+    return v + vertex_normals(v, faces) * rng.normal(0.0, share * diag, size=(len(v), 1))
+
+
+#: Relative standard deviation of the noise of the benchmark's ``-noisy`` variants.
+NOISE_SHARE = 0.001
+
+
 def load_model(name: str, models_dir: Path) -> Tuple[np.ndarray, np.ndarray]:
-    """A shared model (welded and cleaned with ``clean(non_destructive=True)``) or a
-    generated one (``icosphere``)."""
+    """A shared model (welded and cleaned with ``clean(non_destructive=True)``), a
+    generated one (``icosphere``), or a variant made from one by suffixes, applied in
+    order: ``-closed`` (its holes filled by holefill's default fill: the bunny's real scan
+    holes under its base), ``-x4`` / ``-x16`` (one / two levels of :func:`subdivide`),
+    ``-noisy`` (:func:`add_normal_noise` of ``NOISE_SHARE`` of the diagonal, seed 0), e.g.
+    ``stanford-bunny-closed-x4``."""
     from . import api, io
 
-    if name == "icosphere":
-        return icosphere(3)
-    path = Path(models_dir) / f"{name}.obj"
-    if not path.is_file():
-        raise FileNotFoundError(f"model {name} not found at {path}")
-    v, f = io.load_mesh(str(path))
-    (v, f), _ = api.clean((v, f), non_destructive=True)
-    return np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+    base, suffixes = name, []
+    for suffix in ("-noisy", "-x16", "-x4", "-closed"):
+        if base.endswith(suffix):
+            base = base[: -len(suffix)]
+            suffixes.insert(0, suffix)
+    if base == "icosphere":
+        v, f = icosphere(3)
+    else:
+        path = Path(models_dir) / f"{base}.obj"
+        if not path.is_file():
+            raise FileNotFoundError(f"model {base} not found at {path}")
+        v, f = io.load_mesh(str(path))
+        (v, f), _ = api.clean((v, f), non_destructive=True)
+    v, f = np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+    for suffix in suffixes:
+        if suffix == "-closed":
+            (v, f), report = api.fill_holes((v, f))
+            if report.left_open:
+                raise ValueError(f"model {name}: the fill left {report.left_open} hole(s) of {base} open")
+            v, f = np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+        elif suffix == "-noisy":
+            v = add_normal_noise(v, f, NOISE_SHARE, seed=0)
+        else:
+            v, f = subdivide(v, f, 1 if suffix == "-x4" else 2)
+    return v, f
 
 
 def _zip_rings(a0: int, n0: int, a1: int, n1: int) -> np.ndarray:
@@ -365,6 +427,26 @@ class Case:
     info: dict = field(default_factory=dict)
 
 
+def cut_case(model: str, v: np.ndarray, f: np.ndarray, ratio: float, seed: int) -> Case:
+    """A :class:`Case` of a disc-shaped hole of ``ratio`` of the area cut from the closed
+    mesh ``(v, f)`` (:func:`holefill_rs.evaluate.cut_disc_hole` from ``seed``): the holed
+    mesh compacted, the removed faces indexing it where they share its vertices and the
+    vertices only they use appended. Raises ``ValueError`` where no disc can be cut."""
+    kept, removed, info = ev.cut_disc_hole(v, f, ratio, seed=seed, details=True)
+    kv, kf = ev.compact(v, kept)
+    used = np.zeros(len(v), dtype=bool)
+    used[kept.reshape(-1)] = True
+    remap = np.cumsum(used) - 1
+    extra = np.unique(removed[~used[removed]])
+    ext_map = np.zeros(len(v), dtype=np.int64)
+    ext_map[extra] = len(kv) + np.arange(len(extra))
+    gt_v = np.vstack([kv, v[extra]])
+    rem = np.where(used[removed], remap[removed], ext_map[removed])
+    info["self_intersections_input"] = ev.self_intersections(kv, kf)
+    info["topology"] = ev.topology(kv, kf)
+    return Case(model, "cut", ratio, info["seed"], gt_v, kf, rem, info)
+
+
 def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], List[str]]:
     cases, notes = [], []
     for name in profile.closed_models:
@@ -377,24 +459,9 @@ def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], Lis
             for s in range(profile.seeds):
                 seed = 1000 * s + int(round(ratio * 100))
                 try:
-                    kept, removed, info = ev.cut_disc_hole(v, f, ratio, seed=seed, details=True)
+                    cases.append(cut_case(name, v, f, ratio, seed))
                 except ValueError as exc:
                     notes.append(f"{name} {ratio:.0%} seed {seed}: no disc cut ({exc})")
-                    continue
-                kv, kf = ev.compact(v, kept)
-                # removed faces in the compacted numbering where they share vertices, else appended
-                used = np.zeros(len(v), dtype=bool)
-                used[kept.reshape(-1)] = True
-                remap = np.cumsum(used) - 1
-                extra = np.unique(removed[~used[removed]])
-                ext_map = {int(x): len(kv) + i for i, x in enumerate(extra)}
-                gt_v = np.vstack([kv, v[extra]])
-                rem = np.where(used[removed], remap[removed], 0)
-                for x, y in np.argwhere(~used[removed]):
-                    rem[x, y] = ext_map[int(removed[x, y])]
-                info["self_intersections_input"] = ev.self_intersections(kv, kf)
-                info["topology"] = ev.topology(kv, kf)
-                cases.append(Case(name, "cut", ratio, info["seed"], gt_v, kf, rem, info))
         log(f"  {name}: {len(f)} faces, cases cut")
     for name in profile.open_models:
         try:
@@ -846,7 +913,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                           ("hausdorff", "Median Hausdorff distance")):
         add(f"## {title} by missing area, ×1e-3 of the diagonal (filled cases / cases)")
         add("")
-        add("| tool | " + " | ".join(f"{r:.0%}" for r in ratios) + " |")
+        add("| tool | " + " | ".join(f"{r:.1%}" for r in ratios) + " |")
         add("|---|" + "---:|" * len(ratios))
         for name in names:
             cells = []
@@ -855,6 +922,25 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                 vals = [x[metric] / x["diagonal"] * 1e3 for x in sel if x.get(metric) is not None and not failed(x)]
                 cells.append(f"{_fmt(_median(vals))} ({len(vals)}/{len(sel)})" if sel else "–")
             add(f"| {name} | " + " | ".join(cells) + " |")
+        add("")
+    refs = [n for n in ("holefill", "CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely") if n in names]
+    if cut and "holefill" in refs and len(refs) > 1:
+        add("## Median Chamfer per model, ×1e-3 of the diagonal: holefill / the better of CGAL and "
+            "fillHoleNicely (bold where holefill's is higher)")
+        add("")
+        add("| model | " + " | ".join(f"{r:.1%}" for r in ratios) + " |")
+        add("|---|" + "---:|" * len(ratios))
+        for model in n_models:
+            cells = []
+            for r in ratios:
+                meds = {n: _median([_cd(x) for x in cut if x["tool"] == n and x["model"] == model and x["ratio"] == r
+                                    and x.get("chamfer") is not None and not failed(x)]) for n in refs}
+                peer = min((v for n, v in meds.items() if n != "holefill" and v is not None), default=None)
+                ours = meds["holefill"]
+                lose = ours is not None and peer is not None and ours > peer
+                cell = f"{_fmt(ours)} / {_fmt(peer)}"
+                cells.append(f"**{cell}**" if lose else cell)
+            add(f"| {model} | " + " | ".join(cells) + " |")
         add("")
     if plots:
         add(f"![Chamfer vs missing ratio]({plots[0]})")

@@ -367,8 +367,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--holes", type=_index_list, metavar="I,J,...",
                    help="fill only these holes (indices as `holefill holes` lists them)")
     p.add_argument("--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)")
-    p.add_argument("--fair", default="triharmonic", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic"],
-                   help="fairing of the new vertices (default: triharmonic, curvature-continuous; biharmonic: thin plate, tangent-continuous)")
+    p.add_argument("--fair", default="auto", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic", "auto"],
+                   help="fairing of the new vertices (default: auto, per hole triharmonic or biharmonic, whichever predicts "
+                        "the mesh around the hole better; triharmonic: curvature-continuous; biharmonic: thin plate, "
+                        "tangent-continuous)")
     p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True,
                    help="refine patches to the edge length of the mesh around each hole (default: on)")
     p.add_argument("--density", type=_positive_float, default=1.0, metavar="F",

@@ -188,7 +188,7 @@ impl Default for FillOptions {
             keep_borders: false,
             holes: None,
             threads: None,
-            fairing: Fairing::Triharmonic,
+            fairing: Fairing::Auto,
             refine: true,
             density: 1.0,
             clean_first: false,
@@ -1229,7 +1229,7 @@ fn fill_inflated(
     methods: &[FillMethod],
     tried: &mut Vec<MethodAttempt>,
 ) -> std::result::Result<(FillMethod, Patch, Shaping), String> {
-    let energies: &[Fairing] = if matches!(options.fairing, Fairing::Biharmonic | Fairing::Triharmonic) {
+    let energies: &[Fairing] = if matches!(options.fairing, Fairing::Biharmonic | Fairing::Triharmonic | Fairing::Auto) {
         &[Fairing::Biharmonic, Fairing::Harmonic]
     } else {
         &[Fairing::Harmonic]
@@ -1442,11 +1442,15 @@ fn shape_patch(
         fairing,
         note: (!notes.is_empty()).then(|| notes.join("; ")),
     };
-    let fairings = std::iter::once(options.fairing)
-        .chain(options.fairing.fallbacks().iter().copied())
+    let base = refined.as_ref().unwrap_or(&raw);
+    let asked = match options.fairing {
+        Fairing::Auto => crate::fair::choose_fairing(ctx.he, hole, base).unwrap_or(Fairing::Triharmonic),
+        fairing => fairing,
+    };
+    let fairings = std::iter::once(asked)
+        .chain(asked.fallbacks().iter().copied())
         .filter(|&f| f != Fairing::None);
     for fairing in fairings {
-        let base = refined.as_ref().unwrap_or(&raw);
         let faired = match crate::fair::fair_patch(ctx.he, hole, base, fairing) {
             Ok(faired) => faired,
             Err(d) => {
