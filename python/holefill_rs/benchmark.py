@@ -670,6 +670,27 @@ NOTES = (
     "deviation near 180° and orientation breakage; trimesh.repair.fill_holes closes only holes of 3 or 4 edges.",
     "MeshFix repair also deletes components and faces it considers bad (on alligator and woody everything); "
     "MeshFix fill_holes is the hole-filling step alone.",
+    "Models: the five closed ones, armadillo (a detailed scan), the Stanford bunny closed by holefill's own "
+    "default fill (its scan holes are under the base) and variants made here: `-x4` one level of midpoint "
+    "subdivision (the same surface at 4x the resolution), `-noisy` normal noise of 0.1 % of the diagonal "
+    "along the vertex normals (seed 0). Ground truth of a noisy model is its own (noisy) removed faces.",
+    "Why the earlier default (triharmonic) lost on fine and noisy scans (measured with the hole cutter and "
+    "Chamfer metric of this benchmark, x1e-3 of the diagonal): its curvature continuity carries the "
+    "curvature of the two mesh rings next to the loop into the hole. On a scan those rings carry noise, not "
+    "shape: with 0.1 % noise armadillo-x4's 3 % hole went from 6.0 to 25.3 (thin plate 4.7 to 7.1, CGAL 4.7 "
+    "to 5.8, fillHoleNicely 6.0 to 9.6), spot-x4's 5 % hole from 7.1 to 15.4 (thin plate 6.3 to 8.8). On "
+    "armadillo as it is the thin plate was already closer (1 %: 4.7 vs 3.2, 3 %: 6.4 vs 4.6; CGAL 3.1 and "
+    "4.9). A ring smoothed at a quarter of the hole radius (a least-squares pull of the mesh around the "
+    "loop) did not help: noisy armadillo-x4 1 % went from 6.2 to 11.4. So the default now chooses the "
+    "order per hole by cross-validation (`fair='auto'`): the mesh within a quarter of the hole radius "
+    "around the loop is taken out too, the widened hole faired with each energy, and the one closer to the "
+    "mesh taken out is used; on the five smooth models it keeps the triharmonic patch on most holes.",
+    "Resolution: on an icosphere with 5/12/20 % cap holes at 1x/4x/16x (midpoints pushed onto the sphere) the "
+    "triharmonic Chamfer doubled at 16x (12 %: 5.75, 7.19, 11.5) because the cotangent weights were those "
+    "of the unfaired patch (a CDT patch lifted from its plane); fairing twice, the second time with the "
+    "first result's weights, gives 5.65, 5.64, 5.71 (tests/test_fidelity.py checks a spread under 15 %). "
+    "On a piecewise-flat mesh subdivided by midpoints (the facets kept flat) the rings next to the loop "
+    "have no curvature at 16x, and the triharmonic patch stays worse there (icosphere 5 %: 3.7, 6.9, 9.0).",
     "holefill's times include its non-destructive cleaning, half-edge build and hole detection of the whole mesh "
     "(hence its growth with mesh size); the peers' fill times exclude building their own structures, given "
     "separately as times with conversions.",
