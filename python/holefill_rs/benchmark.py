@@ -461,7 +461,7 @@ def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], Lis
                 try:
                     cases.append(cut_case(name, v, f, ratio, seed))
                 except ValueError as exc:
-                    notes.append(f"{name} {ratio:.0%} seed {seed}: no disc cut ({exc})")
+                    notes.append(f"{name} {_pct(ratio)} seed {seed}: no disc cut ({exc})")
         log(f"  {name}: {len(f)} faces, cases cut")
     for name in profile.open_models:
         try:
@@ -500,7 +500,7 @@ def _groups(names: Sequence[str]) -> Dict[str, List[str]]:
 def run_accuracy(cases: List[Case], names: List[str], profile: Profile, workers: Dict[str, Worker], log) -> List[dict]:
     rows = []
     for ci, case in enumerate(cases):
-        label = f"{case.model} {case.ratio:.0%} seed {case.seed}" if case.kind == "cut" else f"{case.model} (open)"
+        label = f"{case.model} {_pct(case.ratio)} seed {case.seed}" if case.kind == "cut" else f"{case.model} (open)"
         log(f"  [{ci + 1}/{len(cases)}] {label}")
         # vertices of the holed mesh: a cut case's ground-truth-only vertices are at the end
         n_used = int(case.faces.max()) + 1 if len(case.faces) else 0
@@ -918,7 +918,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     add("")
     add(f"- Cut holes: {len({(r['model'], r['ratio'], r['seed']) for r in cut})} disc-shaped holes "
         f"(geodesic growth from a seeded face, verified to be topological discs) at "
-        f"{', '.join(f'{x:.0%}' for x in ratios)} of the area, {profile.seeds} seed(s) each, in "
+        f"{', '.join(_pct(x) for x in ratios)} of the area, {profile.seeds} seed(s) each, in "
         f"{', '.join(n_models) or 'no model'}. Ground truth: the removed faces. Metrics from "
         f"{profile.n_samples} area-weighted samples of the patch and of the ground truth (EMD: the first "
         f"{profile.emd_samples} of each, exact optimal transport).")
@@ -934,7 +934,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                           ("hausdorff", "Median Hausdorff distance")):
         add(f"## {title} by missing area, ×1e-3 of the diagonal (filled cases / cases)")
         add("")
-        add("| tool | " + " | ".join(f"{r:.1%}" for r in ratios) + " |")
+        add("| tool | " + " | ".join(f"{_pct(r)}" for r in ratios) + " |")
         add("|---|" + "---:|" * len(ratios))
         for name in names:
             cells = []
@@ -949,7 +949,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         add("## Median Chamfer per model, ×1e-3 of the diagonal: holefill / the better of CGAL and "
             "fillHoleNicely (bold where holefill's is higher)")
         add("")
-        add("| model | " + " | ".join(f"{r:.1%}" for r in ratios) + " |")
+        add("| model | " + " | ".join(f"{_pct(r)}" for r in ratios) + " |")
         add("|---|" + "---:|" * len(ratios))
         for model in n_models:
             cells = []
@@ -1029,7 +1029,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     add("")
     add("Cut holes: median over the cases each tool ran, by missing area.")
     add("")
-    add("| tool | " + " | ".join(f"{r:.0%}" for r in ratios) + " | all | all, with conversions |")
+    add("| tool | " + " | ".join(f"{_pct(r)}" for r in ratios) + " | all | all, with conversions |")
     add("|---|" + "---:|" * (len(ratios) + 2))
     for name in names:
         cells = [_ms(_median([x.get("seconds") for x in cut if x["tool"] == name and x["ratio"] == r]))
@@ -1171,6 +1171,11 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     path.write_text("\n".join(L) + "\n")
 
 
+def _pct(ratio: float) -> str:
+    """A missing-area ratio as a percentage, with a decimal only where it has one."""
+    return f"{ratio:.1%}" if round(ratio * 1000) % 10 else f"{ratio:.0%}"
+
+
 def _cd(x: dict) -> float:
     return x["chamfer"] / x["diagonal"] * 1e3
 
@@ -1196,7 +1201,7 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
             if ranked:
                 rank = next((i + 1 for i, (_, n) in enumerate(ranked) if n == "holefill"), None)
                 best_v, best_n = ranked[0]
-                parts.append(f"{r:.0%}: holefill {_fmt(meds.get('holefill'))}"
+                parts.append(f"{_pct(r)}: holefill {_fmt(meds.get('holefill'))}"
                              + (f", rank {rank} of {len(ranked)}" if rank else " (filled < 90 %)")
                              + (f", best {best_n} {_fmt(best_v)}" if best_n != "holefill" else " (best)"))
         out.append("Accuracy (median Chamfer, ×1e-3 diagonal; ranked among the default pipeline and the peers that "
@@ -1212,7 +1217,7 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
                     keys = k if keys is None else keys & k
                 vals = [_median([_cd(x) for x in cut if x["tool"] == n and x["ratio"] == r
                                  and (x["model"], x["seed"]) in keys]) for n in ["holefill", *refs]]
-                parts.append(f"{r:.0%} ({len(keys)} cases): " + " / ".join(_fmt(v) for v in vals))
+                parts.append(f"{_pct(r)} ({len(keys)} cases): " + " / ".join(_fmt(v) for v in vals))
             out.append(f"On the cases that holefill, {' and '.join(refs)} all filled, median Chamfer "
                        f"holefill / {' / '.join(refs)}: " + "; ".join(parts) + ".")
         hf_rows = [x for x in cut if x["tool"] == "holefill"]
@@ -1264,7 +1269,7 @@ def _goals(rows: List[dict], scaling: List[dict], names: List[str], ratios: Sequ
             theirs = [med_cd(t, r) for t in refs]
             ok = ours is not None and all(t is None or ours <= t for t in theirs)
             met &= ok
-            parts.append(f"{r:.0%}: {_fmt(ours)} vs " + " / ".join(_fmt(t) for t in theirs))
+            parts.append(f"{_pct(r)}: {_fmt(ours)} vs " + " / ".join(_fmt(t) for t in theirs))
         out.append(f"Issue 4 — default median Chamfer no worse than {' and '.join(refs)} at every ratio: "
                    f"**{'met' if met else 'not met'}** ({'; '.join(parts)}).")
         er = _median([x.get("edge_ratio") for x in cut if x["tool"] == "holefill" and not failed(x)])
