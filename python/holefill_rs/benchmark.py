@@ -32,9 +32,10 @@ import numpy as np
 from . import bench_scale
 from . import evaluate as ev
 
-CLOSED_MODELS = ("spot", "cow", "homer", "fandisk", "rocker-arm")
+CLOSED_MODELS = ("spot", "cow", "homer", "fandisk", "rocker-arm", "armadillo", "stanford-bunny-closed",
+                 "stanford-bunny-closed-x4", "stanford-bunny-closed-noisy", "armadillo-x4", "armadillo-noisy")
 OPEN_MODELS = ("stanford-bunny", "alligator", "woody", "teapot", "suzanne", "beetle")
-RATIOS = (0.01, 0.03, 0.05, 0.10, 0.15)
+RATIOS = (0.005, 0.01, 0.03, 0.05, 0.10, 0.15)
 GENERATED_MODELS = ("icosphere",)
 
 
@@ -62,7 +63,7 @@ class Profile:
 
 
 FULL = Profile()
-QUICK = Profile(closed_models=("spot", "fandisk"), open_models=("woody", "stanford-bunny"), seeds=1,
+QUICK = Profile(closed_models=("spot", "fandisk", "armadillo-noisy"), open_models=("woody", "stanford-bunny"), seeds=1,
                 n_samples=1024, emd_samples=512, repeats_open=1, warmups_open=1, timeout_s=60.0,
                 boundary_sizes=(100, 300, 1000, 3000), mesh_sizes=(10_000, 100_000, 300_000),
                 scaling_cap_s=3.0, scaling_peers=2, scale=False)
@@ -263,19 +264,80 @@ def icosphere(subdivisions: int) -> Tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
+def subdivide(vertices: np.ndarray, faces: np.ndarray, levels: int = 1) -> Tuple[np.ndarray, np.ndarray]:
+    """Midpoint subdivision, ``4**levels`` faces per face: the same piecewise-flat surface
+    at a finer resolution (edges halved per level, orientation kept). Vertices come first
+    in their order, then one per edge of each level."""
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    for _ in range(levels):
+        edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+        uniq, inv = np.unique(edges, axis=0, return_inverse=True)
+        inv = inv.reshape(-1) + len(v)
+        m = len(f)
+        a, b, c = inv[:m], inv[m:2 * m], inv[2 * m:]
+        v = np.vstack([v, v[uniq].mean(axis=1)])
+        f = np.concatenate([np.c_[f[:, 0], a, c], np.c_[f[:, 1], b, a], np.c_[f[:, 2], c, b], np.c_[a, b, c]])
+    return v, f
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals (zero where a vertex has no face area)."""
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(n, f[:, k], fn)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+def add_normal_noise(vertices: np.ndarray, faces: np.ndarray, share: float, seed: int = 0) -> np.ndarray:
+    """The vertices moved along their normals by normal (Gaussian) noise of standard
+    deviation ``share`` of the bounding-box diagonal: a scan's measurement noise."""
+    v = np.asarray(vertices, dtype=np.float64)
+    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    rng = np.random.default_rng(seed)
+    return v + vertex_normals(v, faces) * rng.normal(0.0, share * diag, size=(len(v), 1))
+
+
+#: Relative standard deviation of the noise of the benchmark's ``-noisy`` variants.
+NOISE_SHARE = 0.001
+
+
 def load_model(name: str, models_dir: Path) -> Tuple[np.ndarray, np.ndarray]:
-    """A shared model (welded and cleaned with ``clean(non_destructive=True)``) or a
-    generated one (``icosphere``)."""
+    """A shared model (welded and cleaned with ``clean(non_destructive=True)``), a
+    generated one (``icosphere``), or a variant made from one by suffixes, applied in
+    order: ``-closed`` (its holes filled by holefill's default fill: the bunny's real scan
+    holes under its base), ``-x4`` / ``-x16`` (one / two levels of :func:`subdivide`),
+    ``-noisy`` (:func:`add_normal_noise` of ``NOISE_SHARE`` of the diagonal, seed 0), e.g.
+    ``stanford-bunny-closed-x4``."""
     from . import api, io
 
-    if name == "icosphere":
-        return icosphere(3)
-    path = Path(models_dir) / f"{name}.obj"
-    if not path.is_file():
-        raise FileNotFoundError(f"model {name} not found at {path}")
-    v, f = io.load_mesh(str(path))
-    (v, f), _ = api.clean((v, f), non_destructive=True)
-    return np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+    base, suffixes = name, []
+    for suffix in ("-noisy", "-x16", "-x4", "-closed"):
+        if base.endswith(suffix):
+            base = base[: -len(suffix)]
+            suffixes.insert(0, suffix)
+    if base == "icosphere":
+        v, f = icosphere(3)
+    else:
+        path = Path(models_dir) / f"{base}.obj"
+        if not path.is_file():
+            raise FileNotFoundError(f"model {base} not found at {path}")
+        v, f = io.load_mesh(str(path))
+        (v, f), _ = api.clean((v, f), non_destructive=True)
+    v, f = np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+    for suffix in suffixes:
+        if suffix == "-closed":
+            (v, f), report = api.fill_holes((v, f))
+            if report.left_open:
+                raise ValueError(f"model {name}: the fill left {report.left_open} hole(s) of {base} open")
+            v, f = np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64)
+        elif suffix == "-noisy":
+            v = add_normal_noise(v, f, NOISE_SHARE, seed=0)
+        else:
+            v, f = subdivide(v, f, 1 if suffix == "-x4" else 2)
+    return v, f
 
 
 def _zip_rings(a0: int, n0: int, a1: int, n1: int) -> np.ndarray:
@@ -368,6 +430,26 @@ class Case:
     info: dict = field(default_factory=dict)
 
 
+def cut_case(model: str, v: np.ndarray, f: np.ndarray, ratio: float, seed: int) -> Case:
+    """A :class:`Case` of a disc-shaped hole of ``ratio`` of the area cut from the closed
+    mesh ``(v, f)`` (:func:`holefill_rs.evaluate.cut_disc_hole` from ``seed``): the holed
+    mesh compacted, the removed faces indexing it where they share its vertices and the
+    vertices only they use appended. Raises ``ValueError`` where no disc can be cut."""
+    kept, removed, info = ev.cut_disc_hole(v, f, ratio, seed=seed, details=True)
+    kv, kf = ev.compact(v, kept)
+    used = np.zeros(len(v), dtype=bool)
+    used[kept.reshape(-1)] = True
+    remap = np.cumsum(used) - 1
+    extra = np.unique(removed[~used[removed]])
+    ext_map = np.zeros(len(v), dtype=np.int64)
+    ext_map[extra] = len(kv) + np.arange(len(extra))
+    gt_v = np.vstack([kv, v[extra]])
+    rem = np.where(used[removed], remap[removed], ext_map[removed])
+    info["self_intersections_input"] = ev.self_intersections(kv, kf)
+    info["topology"] = ev.topology(kv, kf)
+    return Case(model, "cut", ratio, info["seed"], gt_v, kf, rem, info)
+
+
 def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], List[str]]:
     cases, notes = [], []
     for name in profile.closed_models:
@@ -380,24 +462,9 @@ def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], Lis
             for s in range(profile.seeds):
                 seed = 1000 * s + int(round(ratio * 100))
                 try:
-                    kept, removed, info = ev.cut_disc_hole(v, f, ratio, seed=seed, details=True)
+                    cases.append(cut_case(name, v, f, ratio, seed))
                 except ValueError as exc:
-                    notes.append(f"{name} {ratio:.0%} seed {seed}: no disc cut ({exc})")
-                    continue
-                kv, kf = ev.compact(v, kept)
-                # removed faces in the compacted numbering where they share vertices, else appended
-                used = np.zeros(len(v), dtype=bool)
-                used[kept.reshape(-1)] = True
-                remap = np.cumsum(used) - 1
-                extra = np.unique(removed[~used[removed]])
-                ext_map = {int(x): len(kv) + i for i, x in enumerate(extra)}
-                gt_v = np.vstack([kv, v[extra]])
-                rem = np.where(used[removed], remap[removed], 0)
-                for x, y in np.argwhere(~used[removed]):
-                    rem[x, y] = ext_map[int(removed[x, y])]
-                info["self_intersections_input"] = ev.self_intersections(kv, kf)
-                info["topology"] = ev.topology(kv, kf)
-                cases.append(Case(name, "cut", ratio, info["seed"], gt_v, kf, rem, info))
+                    notes.append(f"{name} {_pct(ratio)} seed {seed}: no disc cut ({exc})")
         log(f"  {name}: {len(f)} faces, cases cut")
     for name in profile.open_models:
         try:
@@ -436,7 +503,7 @@ def _groups(names: Sequence[str]) -> Dict[str, List[str]]:
 def run_accuracy(cases: List[Case], names: List[str], profile: Profile, workers: Dict[str, Worker], log) -> List[dict]:
     rows = []
     for ci, case in enumerate(cases):
-        label = f"{case.model} {case.ratio:.0%} seed {case.seed}" if case.kind == "cut" else f"{case.model} (open)"
+        label = f"{case.model} {_pct(case.ratio)} seed {case.seed}" if case.kind == "cut" else f"{case.model} (open)"
         log(f"  [{ci + 1}/{len(cases)}] {label}")
         # vertices of the holed mesh: a cut case's ground-truth-only vertices are at the end
         n_used = int(case.faces.max()) + 1 if len(case.faces) else 0
@@ -606,6 +673,27 @@ NOTES = (
     "deviation near 180° and orientation breakage; trimesh.repair.fill_holes closes only holes of 3 or 4 edges.",
     "MeshFix repair also deletes components and faces it considers bad (on alligator and woody everything); "
     "MeshFix fill_holes is the hole-filling step alone.",
+    "Models: the five closed ones, armadillo (a detailed scan), the Stanford bunny closed by holefill's own "
+    "default fill (its scan holes are under the base) and variants made here: `-x4` one level of midpoint "
+    "subdivision (the same surface at 4x the resolution), `-noisy` normal noise of 0.1 % of the diagonal "
+    "along the vertex normals (seed 0). Ground truth of a noisy model is its own (noisy) removed faces.",
+    "Why the earlier default (triharmonic) lost on fine and noisy scans (measured with the hole cutter and "
+    "Chamfer metric of this benchmark, x1e-3 of the diagonal): its curvature continuity carries the "
+    "curvature of the two mesh rings next to the loop into the hole. On a scan those rings carry noise, not "
+    "shape: with 0.1 % noise armadillo-x4's 3 % hole went from 6.0 to 25.3 (thin plate 4.7 to 7.1, CGAL 4.7 "
+    "to 5.8, fillHoleNicely 6.0 to 9.6), spot-x4's 5 % hole from 7.1 to 15.4 (thin plate 6.3 to 8.8). On "
+    "armadillo as it is the thin plate was already closer (1 %: 4.7 vs 3.2, 3 %: 6.4 vs 4.6; CGAL 3.1 and "
+    "4.9). A ring smoothed at a quarter of the hole radius (a least-squares pull of the mesh around the "
+    "loop) did not help: noisy armadillo-x4 1 % went from 6.2 to 11.4. So the default now chooses the "
+    "order per hole by cross-validation (`fair='auto'`): the mesh within a quarter of the hole radius "
+    "around the loop is taken out too, the widened hole faired with each energy, and the one closer to the "
+    "mesh taken out is used; on the five smooth models it keeps the triharmonic patch on most holes.",
+    "Resolution: on an icosphere with 5/12/20 % cap holes at 1x/4x/16x (midpoints pushed onto the sphere) the "
+    "triharmonic Chamfer doubled at 16x (12 %: 5.75, 7.19, 11.5) because the cotangent weights were those "
+    "of the unfaired patch (a CDT patch lifted from its plane); fairing twice, the second time with the "
+    "first result's weights, gives 5.65, 5.64, 5.71 (tests/test_fidelity.py checks a spread under 15 %). "
+    "On a piecewise-flat mesh subdivided by midpoints (the facets kept flat) the rings next to the loop "
+    "have no curvature at 16x, and the triharmonic patch stays worse there (icosphere 5 %: 3.7, 6.9, 9.0).",
     "holefill's times include its non-destructive cleaning, half-edge build and hole detection of the whole mesh "
     "(hence its growth with mesh size); the peers' fill times exclude building their own structures, given "
     "separately as times with conversions.",
@@ -834,7 +922,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     add("")
     add(f"- Cut holes: {len({(r['model'], r['ratio'], r['seed']) for r in cut})} disc-shaped holes "
         f"(geodesic growth from a seeded face, verified to be topological discs) at "
-        f"{', '.join(f'{x:.0%}' for x in ratios)} of the area, {profile.seeds} seed(s) each, in "
+        f"{', '.join(_pct(x) for x in ratios)} of the area, {profile.seeds} seed(s) each, in "
         f"{', '.join(n_models) or 'no model'}. Ground truth: the removed faces. Metrics from "
         f"{profile.n_samples} area-weighted samples of the patch and of the ground truth (EMD: the first "
         f"{profile.emd_samples} of each, exact optimal transport).")
@@ -850,7 +938,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                           ("hausdorff", "Median Hausdorff distance")):
         add(f"## {title} by missing area, ×1e-3 of the diagonal (filled cases / cases)")
         add("")
-        add("| tool | " + " | ".join(f"{r:.0%}" for r in ratios) + " |")
+        add("| tool | " + " | ".join(f"{_pct(r)}" for r in ratios) + " |")
         add("|---|" + "---:|" * len(ratios))
         for name in names:
             cells = []
@@ -859,6 +947,25 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                 vals = [x[metric] / x["diagonal"] * 1e3 for x in sel if x.get(metric) is not None and not failed(x)]
                 cells.append(f"{_fmt(_median(vals))} ({len(vals)}/{len(sel)})" if sel else "–")
             add(f"| {name} | " + " | ".join(cells) + " |")
+        add("")
+    refs = [n for n in ("holefill", "CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely") if n in names]
+    if cut and "holefill" in refs and len(refs) > 1:
+        add("## Median Chamfer per model, ×1e-3 of the diagonal: holefill / the better of CGAL and "
+            "fillHoleNicely (bold where holefill's is higher)")
+        add("")
+        add("| model | " + " | ".join(f"{_pct(r)}" for r in ratios) + " |")
+        add("|---|" + "---:|" * len(ratios))
+        for model in n_models:
+            cells = []
+            for r in ratios:
+                meds = {n: _median([_cd(x) for x in cut if x["tool"] == n and x["model"] == model and x["ratio"] == r
+                                    and x.get("chamfer") is not None and not failed(x)]) for n in refs}
+                peer = min((v for n, v in meds.items() if n != "holefill" and v is not None), default=None)
+                ours = meds["holefill"]
+                lose = ours is not None and peer is not None and ours > peer
+                cell = f"{_fmt(ours)} / {_fmt(peer)}"
+                cells.append(f"**{cell}**" if lose else cell)
+            add(f"| {model} | " + " | ".join(cells) + " |")
         add("")
     if plots:
         add(f"![Chamfer vs missing ratio]({plots[0]})")
@@ -926,7 +1033,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     add("")
     add("Cut holes: median over the cases each tool ran, by missing area.")
     add("")
-    add("| tool | " + " | ".join(f"{r:.0%}" for r in ratios) + " | all | all, with conversions |")
+    add("| tool | " + " | ".join(f"{_pct(r)}" for r in ratios) + " | all | all, with conversions |")
     add("|---|" + "---:|" * (len(ratios) + 2))
     for name in names:
         cells = [_ms(_median([x.get("seconds") for x in cut if x["tool"] == name and x["ratio"] == r]))
@@ -1071,6 +1178,11 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     path.write_text("\n".join(L) + "\n")
 
 
+def _pct(ratio: float) -> str:
+    """A missing-area ratio as a percentage, with a decimal only where it has one."""
+    return f"{ratio:.1%}" if round(ratio * 1000) % 10 else f"{ratio:.0%}"
+
+
 def _cd(x: dict) -> float:
     return x["chamfer"] / x["diagonal"] * 1e3
 
@@ -1096,7 +1208,7 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
             if ranked:
                 rank = next((i + 1 for i, (_, n) in enumerate(ranked) if n == "holefill"), None)
                 best_v, best_n = ranked[0]
-                parts.append(f"{r:.0%}: holefill {_fmt(meds.get('holefill'))}"
+                parts.append(f"{_pct(r)}: holefill {_fmt(meds.get('holefill'))}"
                              + (f", rank {rank} of {len(ranked)}" if rank else " (filled < 90 %)")
                              + (f", best {best_n} {_fmt(best_v)}" if best_n != "holefill" else " (best)"))
         out.append("Accuracy (median Chamfer, ×1e-3 diagonal; ranked among the default pipeline and the peers that "
@@ -1112,7 +1224,7 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
                     keys = k if keys is None else keys & k
                 vals = [_median([_cd(x) for x in cut if x["tool"] == n and x["ratio"] == r
                                  and (x["model"], x["seed"]) in keys]) for n in ["holefill", *refs]]
-                parts.append(f"{r:.0%} ({len(keys)} cases): " + " / ".join(_fmt(v) for v in vals))
+                parts.append(f"{_pct(r)} ({len(keys)} cases): " + " / ".join(_fmt(v) for v in vals))
             out.append(f"On the cases that holefill, {' and '.join(refs)} all filled, median Chamfer "
                        f"holefill / {' / '.join(refs)}: " + "; ".join(parts) + ".")
         hf_rows = [x for x in cut if x["tool"] == "holefill"]
@@ -1164,7 +1276,7 @@ def _goals(rows: List[dict], scaling: List[dict], names: List[str], ratios: Sequ
             theirs = [med_cd(t, r) for t in refs]
             ok = ours is not None and all(t is None or ours <= t for t in theirs)
             met &= ok
-            parts.append(f"{r:.0%}: {_fmt(ours)} vs " + " / ".join(_fmt(t) for t in theirs))
+            parts.append(f"{_pct(r)}: {_fmt(ours)} vs " + " / ".join(_fmt(t) for t in theirs))
         out.append(f"Issue 4 — default median Chamfer no worse than {' and '.join(refs)} at every ratio: "
                    f"**{'met' if met else 'not met'}** ({'; '.join(parts)}).")
         er = _median([x.get("edge_ratio") for x in cut if x["tool"] == "holefill" and not failed(x)])
