@@ -57,7 +57,8 @@ $(BENCH_STAMP): pyproject.toml | $(DEPS_STAMP)
 	touch $@
 
 ## bench: the side-by-side comparison with the peers (regenerates docs/BENCHMARKS.md and its
-## plots; under 20 minutes on 2 cores); `make bench-all` adds the criterion benchmarks
+## plots; the widened profile takes well over the earlier 20 minutes on 2 cores and has not been
+## timed yet); `make bench-all` adds the criterion benchmarks
 bench: $(BUILD_STAMP) $(BENCH_STAMP)
 	$(VENV)/bin/holefill bench --out docs --command-label "make bench"
 
