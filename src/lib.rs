@@ -20,6 +20,7 @@ pub mod io;
 pub mod mesh;
 pub mod refine;
 pub mod repair;
+mod threads;
 
 #[cfg(feature = "python")]
 mod python;

@@ -184,23 +184,7 @@ const INSIDE_SAMPLES: usize = 64;
 /// assert_eq!(&report.vertex_map[..], &[0, 1, 2, 3]);
 /// ```
 pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairReport)> {
-    match options.threads {
-        Some(0) => Err(Error::InvalidOption {
-            name: "threads",
-            reason: "must be at least 1".to_string(),
-        }),
-        Some(t) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map_err(|e| Error::InvalidOption {
-                    name: "threads",
-                    reason: e.to_string(),
-                })?;
-            pool.install(|| repair_impl(mesh, options))
-        }
-        None => repair_impl(mesh, options),
-    }
+    crate::threads::on_threads(options.threads, || repair_impl(mesh, options))
 }
 
 fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairReport)> {

@@ -190,11 +190,7 @@ def cmd_fill(args, console: Console) -> int:
     with console.stage("reading", 1, 3):
         mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("filling holes", 2, 3):
-        filled, report = api.fill_holes(
-            mesh, args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
-            keep_borders=args.keep_borders, holes=args.holes, threads=args.threads, clean_first=not args.no_clean,
-            fair=args.fair, refine=args.refine, density=args.density, fill_pierced_loops=not args.keep_pierced,
-        )
+        filled, report = api.fill_holes(mesh, holes=args.holes, threads=args.threads, **_fill_options(args))
     with console.stage("writing", 3, 3):
         io.save_mesh(args.output, *filled[:2], attributes=filled[2])
         if args.report:
@@ -248,12 +244,7 @@ def cmd_batch(args, console: Console) -> int:
     """``holefill batch IN... -o OUTDIR [--op OP] [fill options] [--workers N] ...``."""
     from . import batch
 
-    options = {}
-    if args.op == "fill":
-        options = dict(method=args.method, max_hole_edges=args.max_hole_edges,
-                       max_hole_diameter=args.max_hole_diameter, keep_borders=args.keep_borders, fair=args.fair,
-                       refine=args.refine, density=args.density, clean_first=not args.no_clean,
-                       fill_pierced_loops=not args.keep_pierced)
+    options = _fill_options(args) if args.op == "fill" else {}
     client = None
     if args.scheduler:
         try:
@@ -285,6 +276,37 @@ def cmd_batch(args, console: Console) -> int:
     console.info(f"{len(rows)} file(s): {len(rows) - len(failed) - skipped} done, {skipped} skipped (resumed), "
                  f"{len(failed)} failed; wrote {args.output}/batch.json, batch.csv, index.html")
     return 1 if failed else 0
+
+
+def _add_fill_options(p: argparse.ArgumentParser) -> None:
+    """The options of a fill, shared by ``fill`` and ``batch``."""
+    p.add_argument("--method", default="auto", choices=["auto", "cdt", "split", "afm", "eafm", "minweight"],
+                   help="fill method (default: auto, chosen per hole)")
+    p.add_argument("--max-hole-edges", type=_positive_int, metavar="N", help="leave holes with more than N edges open")
+    p.add_argument("--max-hole-diameter", type=_positive_float, metavar="D",
+                   help="leave holes wider than D open")
+    p.add_argument("--keep-borders", action="store_true",
+                   help="leave the outer border of each open surface open")
+    p.add_argument("--fair", default="auto", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic", "auto"],
+                   help="fairing of the new vertices (default: auto, per hole triharmonic or biharmonic, whichever predicts "
+                        "the mesh around the hole better; triharmonic: curvature-continuous; biharmonic: thin plate, "
+                        "tangent-continuous)")
+    p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True,
+                   help="refine patches to the edge length of the mesh around each hole (default: on)")
+    p.add_argument("--density", type=_positive_float, default=1.0, metavar="F",
+                   help="target edge length of refinement relative to the ring around the hole (default 1.0)")
+    p.add_argument("--no-clean", action="store_true",
+                   help="do not weld identical positions or fix orientation before filling")
+    p.add_argument("--keep-pierced", action="store_true",
+                   help="leave open the holes whose own loop passes through the mesh (by default they are "
+                        "filled, their patches crossing only what the loop crosses)")
+
+
+def _fill_options(args) -> dict:
+    """The keyword arguments of ``fill_holes`` that :func:`_add_fill_options` set."""
+    return dict(method=args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
+                keep_borders=args.keep_borders, fair=args.fair, refine=args.refine, density=args.density,
+                clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced)
 
 
 def _index_list(text: str) -> List[int]:
@@ -443,30 +465,11 @@ def build_parser() -> argparse.ArgumentParser:
                                    "open and reported.")
     p.add_argument("input", metavar="IN", help="mesh file")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output mesh file")
-    p.add_argument("--method", default="auto", choices=["auto", "cdt", "split", "afm", "eafm", "minweight"],
-                   help="fill method (default: auto, chosen per hole)")
     p.add_argument("--report", metavar="R.json", help="write a JSON report: per hole method, tries, sizes, time")
-    p.add_argument("--max-hole-edges", type=_positive_int, metavar="N", help="leave holes with more than N edges open")
-    p.add_argument("--max-hole-diameter", type=_positive_float, metavar="D",
-                   help="leave holes wider than D open")
-    p.add_argument("--keep-borders", action="store_true",
-                   help="leave the outer border of each open surface open")
     p.add_argument("--holes", type=_index_list, metavar="I,J,...",
                    help="fill only these holes (indices as `holefill holes` lists them)")
     p.add_argument("--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)")
-    p.add_argument("--fair", default="auto", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic", "auto"],
-                   help="fairing of the new vertices (default: auto, per hole triharmonic or biharmonic, whichever predicts "
-                        "the mesh around the hole better; triharmonic: curvature-continuous; biharmonic: thin plate, "
-                        "tangent-continuous)")
-    p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True,
-                   help="refine patches to the edge length of the mesh around each hole (default: on)")
-    p.add_argument("--density", type=_positive_float, default=1.0, metavar="F",
-                   help="target edge length of refinement relative to the ring around the hole (default 1.0)")
-    p.add_argument("--no-clean", action="store_true",
-                   help="do not weld identical positions or fix orientation before filling")
-    p.add_argument("--keep-pierced", action="store_true",
-                   help="leave open the holes whose own loop passes through the mesh (by default they are "
-                        "filled, their patches crossing only what the loop crosses)")
+    _add_fill_options(p)
     p.add_argument("--strict", action="store_true", help="exit with status 3 when a hole is left open")
     p.set_defaults(func=cmd_fill)
 
@@ -571,18 +574,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("inputs", nargs="+", metavar="IN", help="mesh files, folders or glob patterns")
     p.add_argument("-o", "--output", metavar="OUTDIR", required=True, help="output folder")
     p.add_argument("--op", default="fill", choices=["fill", "repair", "clean"], help="what to do (default: fill)")
-    p.add_argument("--method", default="auto", choices=["auto", "cdt", "split", "afm", "eafm", "minweight"],
-                   help="fill method (default: auto)")
-    p.add_argument("--max-hole-edges", type=_positive_int, metavar="N", help="leave holes with more than N edges open")
-    p.add_argument("--max-hole-diameter", type=_positive_float, metavar="D", help="leave holes wider than D open")
-    p.add_argument("--keep-borders", action="store_true", help="leave the outer border of each open surface open")
-    p.add_argument("--fair", default="auto", choices=["none", "implicit", "harmonic", "biharmonic", "triharmonic", "auto"],
-                   help="fairing of the new vertices (default: auto, triharmonic or biharmonic per hole)")
-    p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True, help="refine patches (default: on)")
-    p.add_argument("--density", type=_positive_float, default=1.0, metavar="F", help="refinement density (default 1.0)")
-    p.add_argument("--no-clean", action="store_true", help="do not weld or orient before filling")
-    p.add_argument("--keep-pierced", action="store_true",
-                   help="leave open the holes whose own loop passes through the mesh (filled by default)")
+    _add_fill_options(p)
     p.add_argument("--workers", type=_positive_int, metavar="N",
                    help="worker processes, each on one thread (default: one per core)")
     p.add_argument("--scheduler", metavar="local|ADDRESS",

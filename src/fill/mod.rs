@@ -2115,21 +2115,5 @@ pub fn fill_holes(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillRepor
             });
         }
     }
-    match options.threads {
-        Some(0) => Err(Error::InvalidOption {
-            name: "threads",
-            reason: "must be at least 1".to_string(),
-        }),
-        Some(t) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map_err(|e| Error::InvalidOption {
-                    name: "threads",
-                    reason: e.to_string(),
-                })?;
-            pool.install(|| fill_impl(mesh, options))
-        }
-        None => fill_impl(mesh, options),
-    }
+    crate::threads::on_threads(options.threads, || fill_impl(mesh, options))
 }

@@ -1,0 +1,23 @@
+//! Running a stage on a chosen number of worker threads.
+
+use crate::error::{Error, Result};
+
+/// Runs `work` on a rayon pool of `threads` threads, or on the global pool (all cores) for
+/// `None`; `Some(0)` is an invalid option.
+pub(crate) fn on_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+    match threads {
+        Some(0) => Err(Error::InvalidOption {
+            name: "threads",
+            reason: "must be at least 1".to_string(),
+        }),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| Error::InvalidOption {
+                name: "threads",
+                reason: e.to_string(),
+            })?
+            .install(work),
+        None => work(),
+    }
+}
