@@ -151,10 +151,7 @@ def test_repair_and_clean_ops(tmp_path):
     rows = batch.run([str(src)], str(tmp_path / "clean"), op="clean", workers=1, thumbnails=False)
     assert rows[0]["status"] == "ok" and rows[0]["holes_found"] == 2 and rows[0]["holes_left_open"] == 2
     rows = batch.run([str(src)], str(tmp_path / "repair"), op="repair", workers=1, thumbnails=False)
-    if hasattr(holefill_rs, "repair"):
-        assert rows[0]["status"] == "ok"
-    else:
-        assert rows[0]["status"] == "failed" and rows[0]["error"] == "repair is not available in this build"
+    assert rows[0]["status"] == "ok" and rows[0]["holes_left_open"] == 0 and rows[0]["holes_filled"] >= 2
 
 
 def test_dask_task_reads_a_shared_path_or_takes_the_bytes(tmp_path):
@@ -233,3 +230,25 @@ def test_ctrl_c_keeps_the_finished_files_and_leaves_no_partial_one(tmp_path, sab
     assert rows["slow_c.ply"]["status"] == "failed" and "interrupted" in rows["slow_c.ply"]["error"]
     assert load_mesh(str(out / "a.ply"))[1].shape[0] == rows["a.ply"]["faces_after"]
     assert not (out / "slow_c.ply").exists() and not list(out.rglob("*.tmp"))
+
+
+def test_batch_keeps_vertex_colours(tmp_path):
+    """A coloured PLY through ``batch`` (fill and repair): the original vertices keep their
+    colours bit for bit, the new ones get colours too."""
+    from holefill_rs import Attributes
+
+    v, f = holed_shape()
+    used = np.unique(f)
+    v, f = v[used], np.searchsorted(used, f)
+    colours = np.c_[np.linspace(0, 255, len(v)).astype(np.uint8), np.full((len(v), 2), 90, np.uint8)]
+    src = tmp_path / "in"
+    src.mkdir()
+    save_mesh(src / "col.ply", v, f, attributes=Attributes(vertex={"color": colours}))
+    for op in ("fill", "repair"):
+        rows = batch.run([str(src)], str(tmp_path / op), op=op, workers=1, thumbnails=False)
+        assert rows[0]["status"] == "ok", rows
+        out_v, out_f, attrs = load_mesh(tmp_path / op / "col.ply", attributes=True)
+        assert len(out_v) > len(v) and len(attrs.vertex["color"]) == len(out_v)
+        assert attrs.vertex["color"].dtype == np.uint8
+        if op == "fill":  # the fill keeps the original vertices first and in order
+            assert np.array_equal(attrs.vertex["color"][: len(v)], colours)

@@ -139,7 +139,8 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _apply(op: str, mesh, options: dict):
-    """Runs ``op`` on ``mesh``: ``(result, report dict, holes found, filled, left open)``."""
+    """Runs ``op`` on ``mesh`` (``(vertices, faces, attributes)``): ``(result, report dict,
+    holes found, filled, left open)``, the result in the same form."""
     from . import api
 
     if op == "fill":
@@ -147,19 +148,11 @@ def _apply(op: str, mesh, options: dict):
         return result, report.to_dict(), len(report.holes), report.filled, report.left_open
     if op == "clean":
         result, report = api.clean(mesh, **options)
-        holes = len(api.detect_holes(result))
+        holes = len(api.detect_holes(result[:2]))
         return result, report.to_dict(), holes, 0, holes
-    import holefill_rs
-
-    repair = getattr(holefill_rs, "repair", None)
-    if repair is None:
-        raise MeshError("repair is not available in this build")
-    result, report = repair(mesh, **options)
-    data = report.to_dict() if hasattr(report, "to_dict") else dict(report)
-    fill = data.get("fill") if isinstance(data.get("fill"), dict) else data
-    found = len(fill["holes"]) if isinstance(fill.get("holes"), list) else None
-    left = len(api.detect_holes(result))
-    return result, data, found, fill.get("filled"), left
+    result, report = api.repair(mesh, threads=1, **options)
+    left = len(api.detect_holes(result[:2]))
+    return result, report.to_dict(), report.holes_filled + report.holes_left, report.holes_filled, left
 
 
 def _thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> bytes:
@@ -192,8 +185,8 @@ def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True)
 
     sha = file_sha256(load_path)
     start = time.perf_counter()
-    vertices, faces = mesh_io.load_mesh(load_path)
-    result, report, found, filled, left = _apply(op, (vertices, faces), options)
+    vertices, faces, attributes = mesh_io.load_mesh(load_path, attributes=True)
+    result, report, found, filled, left = _apply(op, (vertices, faces, attributes), options)
     seconds = time.perf_counter() - start
     picture = None
     if thumbnail:
@@ -204,7 +197,7 @@ def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True)
             picture = None
     stats = dict(holes_found=found, holes_filled=filled, holes_left_open=left, faces_before=int(len(faces)),
                  faces_after=int(len(result[1])), seconds=round(seconds, 4))
-    return {"mesh": (result[0], result[1]), "report": report, "stats": stats, "thumbnail": picture, "sha256": sha}
+    return {"mesh": tuple(result), "report": report, "stats": stats, "thumbnail": picture, "sha256": sha}
 
 
 def _report_bytes(task: Task, op: str, options: dict, done: dict, row: dict) -> bytes:
@@ -223,7 +216,8 @@ def _write_results(task: Task, op: str, options: dict, done: dict, mesh_bytes: O
     row = _row(task, "ok", input_via=input_via, **done["stats"])
     try:
         if mesh_bytes is None:
-            save_mesh(task.output, *done["mesh"])
+            vertices, faces, attributes = done["mesh"]
+            save_mesh(task.output, vertices, faces, attributes=attributes)
         else:
             write_bytes_atomic(task.output, mesh_bytes)
         if done["thumbnail"] is not None:
@@ -405,7 +399,8 @@ def dask_task(path: str, sha256: str, data: Optional[bytes], op: str, options: d
         except Exception as exc:  # noqa: BLE001 - the file's failed row
             return {"error": _one_line(exc), "via": via}
         out = os.path.join(tmp, "output" + Path(path).suffix.lower())
-        save_mesh(out, *done.pop("mesh"))
+        vertices, faces, attributes = done.pop("mesh")
+        save_mesh(out, vertices, faces, attributes=attributes)
         return {"done": done, "mesh_bytes": Path(out).read_bytes(), "via": via}
 
 
