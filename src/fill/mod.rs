@@ -1375,6 +1375,26 @@ impl RawPatches {
         let own = patch(method)?;
         earlier.iter().copied().find(|&e| e != method && patch(e) == Some(own))
     }
+
+    /// Whether `method`'s patch repeats one of the `earlier` methods' ([`Self::same_as`]);
+    /// if so the attempt is recorded in `tried` as declined for that, and need not run.
+    fn repeats_earlier(
+        &self,
+        method: FillMethod,
+        earlier: &[FillMethod],
+        inflated: bool,
+        tried: &mut Vec<MethodAttempt>,
+    ) -> bool {
+        let Some(twin) = self.same_as(method, earlier) else {
+            return false;
+        };
+        tried.push(MethodAttempt {
+            method,
+            inflated,
+            declined: Some(format!("the same patch as {}'s", twin.name())),
+        });
+        true
+    }
 }
 
 /// The plain attempts of [`fill_one`]: each method's patch refined and faired
@@ -1398,12 +1418,7 @@ fn fill_plain(
     let mut crossed_part = None;
     for (i, &method) in methods.iter().enumerate() {
         let patch = raw.get(ctx, method, hole);
-        if let Some(twin) = raw.same_as(method, &methods[..i]) {
-            tried.push(MethodAttempt {
-                method,
-                inflated: false,
-                declined: Some(format!("the same patch as {}'s", twin.name())),
-            });
+        if raw.repeats_earlier(method, &methods[..i], false, tried) {
             continue;
         }
         let outcome = patch
@@ -1503,6 +1518,10 @@ fn fill_inflated(
         .collect();
     let mut last = "inflation: no method gave a patch".to_string();
     for (i, &method) in methods.iter().enumerate() {
+        let patch = raw.get(ctx, method, hole);
+        if raw.repeats_earlier(method, &methods[..i], true, tried) {
+            continue;
+        }
         let mut decline = |reason: String, last: &mut String| {
             *last = format!("inflation: {}: {reason}", method.name());
             tried.push(MethodAttempt {
@@ -1511,15 +1530,6 @@ fn fill_inflated(
                 declined: Some(reason),
             });
         };
-        let patch = raw.get(ctx, method, hole);
-        if let Some(twin) = raw.same_as(method, &methods[..i]) {
-            tried.push(MethodAttempt {
-                method,
-                inflated: true,
-                declined: Some(format!("the same patch as {}'s", twin.name())),
-            });
-            continue;
-        }
         let raw = match patch {
             Ok(p) => p,
             Err(d) => {
