@@ -3,7 +3,7 @@ measured by `make bench`; here only that every cell is filled and the table is c
 
 from __future__ import annotations
 
-from holefill_rs import bench_io
+from holefill_rs.bench import io_speed as bench_io
 from test_io import icosahedron
 
 

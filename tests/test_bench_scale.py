@@ -1,9 +1,9 @@
-"""The generated mesh of the scale benchmark (bench_scale): what it promises, on a small one."""
+"""The generated mesh of the scale benchmark (holefill_rs.bench.scale): what it promises, on a small one."""
 
 import numpy as np
 
 import holefill_rs as hf
-from holefill_rs import bench_scale
+from holefill_rs.bench import scale as bench_scale
 
 
 def test_wavy_torus_has_the_holes_asked_for_and_nothing_else_open():

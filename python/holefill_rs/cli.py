@@ -77,10 +77,11 @@ class Console:
 
 
 def write_json(path: str, data: dict) -> None:
-    """Writes ``data`` as JSON to ``path`` atomically."""
-    from .io import write_bytes_atomic
+    """Writes ``data`` as JSON to ``path`` atomically (:func:`holefill_rs.io.write_json`,
+    imported only when a report is written, so that ``--help`` stays quick)."""
+    from .io import write_json as write_json_atomically
 
-    write_bytes_atomic(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
+    write_json_atomically(path, data)
 
 
 def _check_output_path(path: str) -> None:
@@ -437,6 +438,7 @@ def cmd_image(args, console: Console) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``holefill`` argument parser with all its subcommands."""
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("-q", "--quiet", action="store_true", help="print only results and errors")
     common.add_argument("-v", "--verbose", action="store_true", help="print timings of each stage")

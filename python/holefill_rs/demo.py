@@ -117,8 +117,7 @@ def faces_touching(faces: np.ndarray, holes) -> np.ndarray:
 def run(outdir: str, console) -> dict:
     """Runs the demo into ``outdir`` and returns its report."""
     from . import api
-    from .cli import write_json
-    from .io import save_mesh
+    from .io import save_mesh, write_json
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)

@@ -68,6 +68,7 @@ Example
 
 from __future__ import annotations
 
+import json
 import os
 import stat
 
@@ -389,6 +390,11 @@ def write_bytes_atomic(path, payload: bytes) -> None:
     if os.path.isdir(target):
         raise _error("write", path, "is a directory")
     _write_atomic(target, directory, payload, path)
+
+
+def write_json(path, data: dict) -> None:
+    """Write ``data`` as indented JSON to ``path`` atomically (the commands' reports)."""
+    write_bytes_atomic(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
 
 
 def _write_atomic(target: str, directory: str, payload: bytes, path) -> None:

@@ -79,7 +79,7 @@ def sphere_with_disc_holes(subdivisions: int, holes: int, seed: int = 1) -> Arra
     overlap but may touch or nearly touch."""
     from scipy.spatial import cKDTree
 
-    from .benchmark import icosphere
+    from .meshes import icosphere
 
     v, f = icosphere(subdivisions)
     edge = float(np.sqrt(4 * np.pi / (len(f) * 0.433)))
@@ -119,7 +119,7 @@ def _available(module: str) -> Optional[str]:
 
 def section(open_models: Sequence[str], models_dir: Path, log, quick: bool = False) -> List[str]:
     """The Markdown lines of the "Repair" and "Many holes close together" sections."""
-    from .benchmark import load_model
+    from .meshes import load_model
 
     import holefill_rs as hf
 

@@ -21,7 +21,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .io import load_mesh, save_mesh
+from ..io import load_mesh, save_mesh
 
 #: (label, extension, ascii) of the files measured.
 FORMATS: Tuple[Tuple[str, str, bool], ...] = (

@@ -1,7 +1,7 @@
 """Benchmark of ``holefill batch``: throughput on generated files and the per-file overhead
 of the batch machinery over a bare :func:`holefill_rs.fill_holes` call.
 
-``python -m holefill_rs.bench_batch [--files N] [--append REPORT.md]`` generates N small
+``python -m holefill_rs.bench.batch [--files N] [--append REPORT.md]`` generates N small
 holed meshes (the demo's blob at 642 vertices, two to four holes of random size and place)
 in one folder that every worker shares, then times
 
@@ -29,8 +29,8 @@ import numpy as np
 
 def make_files(folder: Path, count: int, seed: int = 7) -> List[Path]:
     """``count`` holed blobs as PLY files in ``folder``."""
-    from .demo import make_shape
-    from .io import save_mesh
+    from ..demo import make_shape
+    from ..io import save_mesh
 
     folder.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
@@ -50,8 +50,8 @@ def make_files(folder: Path, count: int, seed: int = 7) -> List[Path]:
 
 def _bare(paths: List[Path], out: Path, threads) -> tuple:
     """Seconds of load + fill + save for all files, and of the fill calls alone."""
-    from .api import fill_holes
-    from .io import load_mesh, save_mesh
+    from ..api import fill_holes
+    from ..io import load_mesh, save_mesh
 
     out.mkdir(parents=True, exist_ok=True)
     fill_only = 0.0
@@ -73,7 +73,7 @@ def _check(rows: List[dict]) -> None:
 
 def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
     """Runs the benchmark on ``count`` generated files; returns its numbers (seconds)."""
-    from . import batch
+    from .. import batch
 
     numbers = {"files": count, "cores": batch.default_workers()}
     with tempfile.TemporaryDirectory(prefix="holefill-bench-batch-") as tmp:
@@ -107,7 +107,7 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
                 numbers["dask2"] = time.perf_counter() - start
             _check(rows)
             log(f"2-worker LocalCluster: {numbers['dask2']:.2f} s")
-        from .io import write_bytes_atomic
+        from ..io import write_bytes_atomic
 
         start = time.perf_counter()
         for k in range(50):
@@ -178,11 +178,12 @@ def append_to_report(report: Path, count: int, command: str, log: Callable[[str]
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m holefill_rs.bench_batch", description=__doc__.split("\n\n")[0])
+    """``python -m holefill_rs.bench.batch``: prints the section (or appends it to a report)."""
+    parser = argparse.ArgumentParser(prog="python -m holefill_rs.bench.batch", description=__doc__.split("\n\n")[0])
     parser.add_argument("--files", type=int, default=200)
     parser.add_argument("--append", metavar="REPORT.md", help="append the section to this report")
     args = parser.parse_args(argv)
-    command = f"python -m holefill_rs.bench_batch --files {args.files}"
+    command = f"python -m holefill_rs.bench.batch --files {args.files}"
     if args.append:
         append_to_report(Path(args.append), args.files, command)
     else:
