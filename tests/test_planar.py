@@ -361,9 +361,9 @@ def test_stray_speck_and_spikes_are_outliers():
     square = np.array([[x, 0.0] for x in range(0, 20)] + [[20.0, y] for y in range(0, 20)]
                       + [[x, 20.0] for x in range(20, 0, -1)] + [[0.0, y] for y in range(20, 0, -1)])
     spiky = np.insert(square, 10, [[10.0, -6.0]], axis=0)
-    kept, removed = planar._remove_spikes(spiky, 2.5)
+    kept, removed = planar.image._remove_spikes(spiky, 2.5)
     assert removed == 1 and len(kept) == len(square)
-    assert planar._remove_spikes(spiky, 10.0)[1] == 0
+    assert planar.image._remove_spikes(spiky, 10.0)[1] == 0
 
 
 def test_threshold_finds_an_object_the_edges_miss():
