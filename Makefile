@@ -7,6 +7,12 @@ WHEEL_DIR := target/wheels
 DEPS_STAMP := $(VENV)/.deps-installed
 BUILD_STAMP := $(VENV)/.wheel-installed
 BENCH_STAMP := $(VENV)/.bench-deps-installed
+DOC_STAMP := $(VENV)/.doc-deps-installed
+# the Python API reference (`make doc`), generated, not committed
+PYDOC_DIR := target/doc-python
+PYDOC_MODULES := 'import importlib, pkgutil; names = ["holefill_rs"] + [m.name for m in pkgutil.walk_packages( \
+	importlib.import_module("holefill_rs").__path__, "holefill_rs.")]; print(" ".join(n for n in names if "." not in n \
+	or hasattr(importlib.import_module(n.rpartition(".")[0]), "__all__")))'
 # the optional dependency group `bench` of pyproject.toml
 BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" "pyvista>=0.43" "POT>=0.9" \
 	"matplotlib>=3.5" "scipy>=1.9"
@@ -72,8 +78,18 @@ bench-rust:
 
 bench-all: bench bench-rust
 
-doc:
+$(DOC_STAMP): | $(DEPS_STAMP)
+	$(PY) -m pip install -q "pdoc>=14"
+	touch $@
+
+## doc: the Rust API docs (target/doc) and the Python API reference (target/doc-python) from
+## the docstrings and the `_core.pyi` stub; a warning of pdoc fails it (-W error). pdoc is given
+## the package and every module whose package lists its names in __all__ (it hides those otherwise)
+doc: $(BUILD_STAMP) $(DOC_STAMP)
 	cargo doc --no-deps
+	rm -rf $(PYDOC_DIR)
+	$(PY) -W error -m pdoc --docformat restructuredtext -o $(PYDOC_DIR) $$($(PY) -c $(PYDOC_MODULES))
+	@echo "Python API reference: $(PYDOC_DIR)/index.html"
 
 clean-build:
 	rm -rf target $(VENV) out

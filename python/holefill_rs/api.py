@@ -237,7 +237,9 @@ class HoleReport:
         return self.holes[i]
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary (``{"holes": [...], ...}``)."""
+        """Plain JSON-ready dictionary: the core's ``holes`` and ``nonmanifold`` as it returned
+        them (vertex ids as ints), with the mesh's ``vertices``, ``faces`` and ``hole_count``;
+        what ``holefill holes --json`` prints beside ``input``."""
         return {
             "vertices": self.vertices,
             "faces": self.faces,
@@ -276,7 +278,9 @@ class CleanReport:
     attributes: Optional[AttributeReport] = None
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary."""
+        """Plain JSON-ready dictionary: the core's clean report field for field, with
+        ``attributes`` (what :mod:`holefill_rs.carry` did, or ``None``); the ``clean`` of
+        ``holefill clean --report``."""
         return asdict(self)
 
 
@@ -359,7 +363,7 @@ class HoleFill:
     crossing: Optional[str] = None
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary."""
+        """Plain JSON-ready dictionary: the core's report of this hole, field for field."""
         return asdict(self)
 
 
@@ -381,7 +385,9 @@ class FillReport:
     attributes: Optional[AttributeReport] = None
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary."""
+        """Plain JSON-ready dictionary: the core's fill report (JSON) field for field, with
+        ``attributes`` (what :mod:`holefill_rs.carry` did, or ``None``) here and in ``clean``;
+        what ``holefill fill --report`` writes beside ``input`` and ``output``."""
         d = asdict(self)
         d["holes"] = [h.to_dict() for h in self.holes]
         return d
@@ -528,7 +534,9 @@ class RepairReport:
         return not self.left
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary (without the vertex map)."""
+        """Plain JSON-ready dictionary: the core's repair report (JSON) field for field, with
+        ``attributes`` here and in ``clean``, without ``vertex_map`` and ``face_map``; what
+        ``holefill repair --report`` writes beside ``input`` and ``output``."""
         d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "face_map", "clean", "attributes")}
         d["clean"] = self.clean.to_dict()
         d["attributes"] = None if self.attributes is None else self.attributes.to_dict()
