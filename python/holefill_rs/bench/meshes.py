@@ -196,7 +196,7 @@ def default_models_dir() -> Path:
     if env:
         return Path(env)
     candidates = [Path.cwd().parent / "shared" / "data" / "models",
-                  Path(__file__).resolve().parents[2].parent / "shared" / "data" / "models"]
+                  Path(__file__).resolve().parents[3].parent / "shared" / "data" / "models"]
     for c in candidates:
         if c.is_dir():
             return c
