@@ -19,6 +19,7 @@ pub mod intersect;
 pub mod io;
 pub mod mesh;
 pub mod refine;
+pub mod render;
 pub mod repair;
 mod threads;
 
@@ -34,6 +35,7 @@ pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
 pub use refine::refine_patch;
+pub use render::{render_faces, View};
 pub use repair::{repair, RepairOptions, RepairReport};
 pub use holes::{detect_holes, Hole, SizeClass};
 pub use mesh::{HalfEdgeMesh, Mesh, NonManifoldPolicy, NonManifoldReport, INVALID};

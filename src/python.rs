@@ -2,7 +2,7 @@
 //! and the Rust core. The friendly API lives in `python/holefill_rs/`; the stub
 //! `_core.pyi` documents this module's view.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyType};
 
@@ -526,6 +526,30 @@ fn patch_borders<'py>(
     Ok((face_patch, index_array(py, flat, 3)?))
 }
 
+/// An RGB picture `uint8 (height, width, 3)` of the mesh with flat-shaded faces in
+/// `face_colors uint8 (m, 3)`, seen from `elevation`/`azimuth` degrees (`crate::render::render_faces`).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn render_faces<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    face_colors: PyReadonlyArray2<'py, u8>,
+    width: usize,
+    height: usize,
+    elevation: f64,
+    azimuth: f64,
+) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
+    let mesh = mesh_from_arrays(py, vertices, faces)?;
+    if face_colors.shape()[1] != 3 {
+        return Err(mesh_error(py, format!("face_colors must have shape (m, 3), got {:?}", face_colors.shape())));
+    }
+    let colors: Vec<[u8; 3]> = face_colors.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    let view = crate::render::View { width, height, elevation, azimuth };
+    let picture = run(py, move || crate::render::render_faces(&mesh, &colors, view))?;
+    PyArray1::from_vec(py, picture).reshape(vec![height, width, 3])
+}
+
 /// A property as `(key, names, array)`: the array `(rows,)` for one value per row, else
 /// `(rows, width)`, in the property's stored type.
 fn property_tuple<'py>(py: Python<'py>, p: crate::io::Property) -> PyResult<Bound<'py, PyAny>> {
@@ -674,5 +698,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(advancing_front_planar, m)?)?;
     m.add_function(wrap_pyfunction!(read_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(encode_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(render_faces, m)?)?;
     Ok(())
 }

@@ -4,6 +4,7 @@ timeout, the Dask path and the HTML page."""
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import os
 import re
@@ -121,6 +122,23 @@ def test_resume_redoes_nothing_and_redoes_a_changed_input(tmp_path):
     # other options: done again
     fourth = batch.run([str(src)], str(out), workers=1, thumbnails=False, resume=True, fair="none")
     assert [r["status"] for r in fourth] == ["ok"] * 3
+
+
+def test_resume_redoes_an_output_that_does_not_match_its_report(tmp_path):
+    """The batch does not fsync each file (it flushes once at its end): an output cut short
+    by a power loss, or changed since, no longer has its report's hash and is done again."""
+    src = make_inputs(tmp_path / "in", broken=False)
+    out = tmp_path / "out"
+    first = rows_by_name(batch.run([str(src)], str(out), workers=1, thumbnails=False))
+    report = json.loads((out / "sub" / "b.obj.json").read_text())
+    whole = (out / "sub" / "b.obj").read_bytes()
+    (out / "sub" / "b.obj").write_bytes(whole[: len(whole) // 2])
+    again = rows_by_name(batch.run([str(src)], str(out), workers=1, thumbnails=False, resume=True))
+    assert again["b.obj"]["status"] == "ok"
+    assert again["a.ply"]["status"] == again["c.off"]["status"] == "skipped"
+    assert (out / "sub" / "b.obj").read_bytes() == whole
+    assert again["b.obj"]["faces_after"] == first["b.obj"]["faces_after"]
+    assert report["output_sha256"] == hashlib.sha256(whole).hexdigest()
 
 
 def test_timeout_is_a_failed_row_and_the_batch_goes_on(tmp_path, sabotage):

@@ -108,6 +108,19 @@ def harmonic_interpolation(
 def vertex_normals(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
     """Unit area-weighted vertex normals ``(n, 3)``; zero where a vertex has no face area."""
 
+def render_faces(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.int64],
+    face_colors: npt.NDArray[np.uint8],
+    width: int,
+    height: int,
+    elevation: float,
+    azimuth: float,
+) -> npt.NDArray[np.uint8]:
+    """An RGB picture ``(height, width, 3)`` of the mesh on white: orthographic, seen from
+    ``elevation``/``azimuth`` degrees, each face flat-shaded in its ``face_colors`` row,
+    the nearest face winning each pixel (2x2 samples a pixel)."""
+
 def patch_borders(
     vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int64], original_vertices: int, original_faces: int
 ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:

@@ -37,11 +37,14 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 from .errors import MeshError
 
+# Where the OS can flush every file at once (os.sync), a batch writes its files without an
+# fsync each and flushes them once at its end; elsewhere each write is fsync-ed.
+_CAN_SYNC = hasattr(os, "sync")
 OPS = ("fill", "clean", "repair")
 SUMMARY_FIELDS = ("file", "status", "holes_found", "holes_filled", "holes_left_open", "faces_before",
                   "faces_after", "seconds", "error", "output", "input_via")
 THUMBNAILS_DIR = "batch_thumbnails"
-_THUMBNAIL_SIZE = dict(figsize=(7.0, 3.2), dpi=48)
+_THUMBNAIL_SIZE = dict(width=336, height=154)
 
 
 @dataclass
@@ -161,7 +164,8 @@ def _thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> by
     import numpy as np
 
     from . import api
-    from .demo import faces_touching, render_before_after
+    from .demo import faces_touching
+    from .thumbnail import before_after_png
 
     v0, f0 = before
     v1, f1 = after[0], after[1]
@@ -171,10 +175,7 @@ def _thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> by
     else:
         holes_after = api.detect_holes((v1, f1))
         mark1 = faces_touching(f1, holes_after.holes) if len(holes_after) else np.zeros(len(f1), bool)
-    with tempfile.TemporaryDirectory(prefix="holefill-thumb-") as tmp:
-        path = os.path.join(tmp, "thumb.png")
-        render_before_after((v0, f0), (v1, f1), mark0, mark1, path, **_THUMBNAIL_SIZE)
-        return Path(path).read_bytes()
+    return before_after_png((v0, f0), (v1, f1), mark0, mark1, **_THUMBNAIL_SIZE)
 
 
 def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True) -> dict:
@@ -200,30 +201,38 @@ def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True)
     return {"mesh": tuple(result), "report": report, "stats": stats, "thumbnail": picture, "sha256": sha}
 
 
-def _report_bytes(task: Task, op: str, options: dict, done: dict, row: dict) -> bytes:
-    data = {"input": task.path, "input_sha256": done["sha256"], "output": task.output, "op": op,
-            "options": options, "batch_row": row, op: done["report"]}
+def _report_bytes(task: Task, op: str, options: dict, done: dict, row: dict, output_sha256: str) -> bytes:
+    data = {"input": task.path, "input_sha256": done["sha256"], "output": task.output,
+            "output_sha256": output_sha256, "op": op, "options": options, "batch_row": row, op: done["report"]}
     return (json.dumps(data, indent=2, default=str) + "\n").encode("utf-8")
 
 
 def _write_results(task: Task, op: str, options: dict, done: dict, mesh_bytes: Optional[bytes] = None,
                    input_via: str = "path") -> dict:
     """Writes the mesh (``mesh_bytes`` as they are, else encoded here), the thumbnail and
-    then the report, each atomically; returns the file's row."""
+    then the report with the output's hash, each atomically; returns the file's row.
+
+    The writes are not ``fsync``-ed one by one (two fsyncs per file cost more than a small
+    file's fill); :func:`run` makes the whole batch durable at its end, and ``--resume``
+    checks each output against the hash in its report, so a file lost to a power cut
+    before that is done again."""
     from .io import save_mesh, write_bytes_atomic
 
     os.makedirs(os.path.dirname(task.output), exist_ok=True)
     row = _row(task, "ok", input_via=input_via, **done["stats"])
+    durable = not _CAN_SYNC
     try:
         if mesh_bytes is None:
             vertices, faces, attributes = done["mesh"]
-            save_mesh(task.output, vertices, faces, attributes=attributes)
+            save_mesh(task.output, vertices, faces, attributes=attributes, durable=durable)
+            output_sha256 = file_sha256(task.output)
         else:
-            write_bytes_atomic(task.output, mesh_bytes)
+            write_bytes_atomic(task.output, mesh_bytes, durable=durable)
+            output_sha256 = hashlib.sha256(mesh_bytes).hexdigest()
         if done["thumbnail"] is not None:
             os.makedirs(os.path.dirname(task.thumbnail), exist_ok=True)
-            write_bytes_atomic(task.thumbnail, done["thumbnail"])
-        write_bytes_atomic(task.report, _report_bytes(task, op, options, done, row))
+            write_bytes_atomic(task.thumbnail, done["thumbnail"], durable=durable)
+        write_bytes_atomic(task.report, _report_bytes(task, op, options, done, row, output_sha256), durable=durable)
     except BaseException:
         _remove_outputs(task)
         raise
@@ -254,7 +263,8 @@ def run_task(task: Task, op: str, options: dict, thumbnails: bool = True) -> dic
 
 def resumable_row(task: Task, op: str, options: dict) -> Optional[dict]:
     """The stored row of a file done before with the same op and options, if its output and
-    report exist and the input's hash matches the report's; else ``None``."""
+    report exist and the hashes of the input and of the output match the report's; else
+    ``None``."""
     if not (os.path.isfile(task.output) and os.path.isfile(task.report)):
         return None
     try:
@@ -262,6 +272,8 @@ def resumable_row(task: Task, op: str, options: dict) -> Optional[dict]:
         if data.get("op") != op or data.get("options") != json.loads(json.dumps(options, default=str)):
             return None
         if data.get("input_sha256") != file_sha256(task.path):
+            return None
+        if data.get("output_sha256") != file_sha256(task.output):
             return None
         row = dict(data["batch_row"])
     except (OSError, ValueError, KeyError, TypeError):
@@ -642,6 +654,8 @@ def run(inputs: Sequence[str], out_dir: str, op: str = "fill", client=None, *, w
             _run_dask(todo, op, options, client, timeout, thumbnails, record)
     finally:
         bar.close()
+        if _CAN_SYNC:
+            os.sync()  # the files' writes were not fsync-ed one by one: make them durable now
         rows = [rows_by_path.get(t.path) or _row(t, "failed", error="not run: the batch was interrupted")
                 for t in sorted(tasks, key=lambda t: t.rel)]
         write_summary(out_dir, rows, tasks)

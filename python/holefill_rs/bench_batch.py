@@ -133,7 +133,7 @@ def markdown(n: dict, command: str) -> str:
 
     overhead = (n["pool1"] - n["fixed"] - n["bare"]) / count * 1e3
     overhead_fill = (n["pool1"] - n["fixed"] - n["bare_fill"]) / count * 1e3
-    thumb = (n["pool1_thumbnails"] / n["thumb_files"] - n["pool1"] / count) * 1e3
+    thumb = ((n["pool1_thumbnails"] - n["fixed"]) / n["thumb_files"] - (n["pool1"] - n["fixed"]) / count) * 1e3
     lines = [
         "## Many files (`holefill batch`)",
         "",
@@ -159,12 +159,14 @@ def markdown(n: dict, command: str) -> str:
         f"task, the JSON report, the atomic writes): {overhead:.1f} ms over the bare load + fill + save, "
         f"{overhead_fill:.1f} ms over the bare `fill_holes` call (goal: under 20 ms), after a fixed cost of "
         f"{n['fixed']:.2f} s per batch (starting the worker process and importing holefill, the summary). "
-        f"A thumbnail for index.html costs {thumb:.0f} ms more per file (matplotlib, in the worker).",
+        f"A thumbnail for index.html costs {thumb:.0f} ms more per file (drawn by the Rust rasteriser in the worker and written as PNG).",
         "",
         f"Reading: these files are small (the fill takes {n['bare_fill'] / count * 1e3:.1f} ms each), so the "
-        f"disk sets the pace: one atomic write (temporary file, fsync, rename, fsync of the folder) took "
-        f"{n['atomic_write'] * 1e3:.1f} ms here, and the batch writes two per file (the mesh and its JSON "
-        f"report, which the bare loop does not write); most of the overhead is that second write.",
+        f"disk could set the pace: one durable atomic write (temporary file, fsync, rename, fsync of the "
+        f"folder) took {n['atomic_write'] * 1e3:.1f} ms here. The bare loop's `save_mesh` makes one such "
+        f"write per file; the batch writes the mesh and its JSON report atomically but without the fsyncs, "
+        f"and flushes the whole batch once at its end (`os.sync`, in the fixed cost); `--resume` checks each "
+        f"output against the hash in its report, so a file lost to a power cut is done again.",
         "",
     ]
     return "\n".join(lines)

@@ -308,7 +308,7 @@ def _attribute_tuples(attributes, n: int, m: int, path):
     return out[0], out[1], texcoords, face_texcoords
 
 
-def save_mesh(path, vertices, faces=None, attributes=None, *, ascii: bool = False) -> None:
+def save_mesh(path, vertices, faces=None, attributes=None, *, ascii: bool = False, durable: bool = True) -> None:
     """Write a triangle mesh (and what it carries) to an OBJ, PLY, STL or OFF file, atomically.
 
     The format is chosen by the extension, case-insensitively.  PLY is written as
@@ -319,7 +319,10 @@ def save_mesh(path, vertices, faces=None, attributes=None, *, ascii: bool = Fals
     The data go to a temporary file in the destination's directory, which is flushed,
     ``fsync``-ed and then renamed over ``path`` with :func:`os.replace`.  If anything
     fails, the temporary file is removed, no output file is created and an existing file
-    at ``path`` is left untouched.
+    at ``path`` is left untouched.  ``durable=False`` leaves out the two ``fsync`` calls
+    (of the file and of its directory): the write stays atomic for every reader and
+    against a crash of this process, but a power loss may lose it; for callers that
+    make many files durable at once (:func:`holefill_rs.batch.run` does, once per batch).
 
     Parameters
     ----------
@@ -335,6 +338,8 @@ def save_mesh(path, vertices, faces=None, attributes=None, *, ascii: bool = Fals
         format holds them (PLY keeps names and dtypes; see the module documentation).
     ascii : bool
         Write PLY or STL as text instead of binary (ignored for OBJ and OFF).
+    durable : bool
+        ``fsync`` the file and its directory before returning (the default).
 
     Raises
     ------
@@ -376,23 +381,25 @@ def save_mesh(path, vertices, faces=None, attributes=None, *, ascii: bool = Fals
         raise _error("write", path, exc) from None
     except MemoryError:
         raise _error("write", path, "not enough memory") from None
-    _write_atomic(target, directory, payload, path)
+    _write_atomic(target, directory, payload, path, durable)
 
 
-def write_bytes_atomic(path, payload: bytes) -> None:
+def write_bytes_atomic(path, payload: bytes, *, durable: bool = True) -> None:
     """Write ``payload`` to ``path`` atomically, as :func:`save_mesh` does (reports,
-    pictures); raises a one-line :class:`MeshError` naming the file on failure."""
+    pictures; ``durable`` as there); raises a one-line :class:`MeshError` naming the file
+    on failure."""
     target = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(target))
     if not os.path.isdir(directory):
         raise _error("write", path, f"directory '{directory}' does not exist")
     if os.path.isdir(target):
         raise _error("write", path, "is a directory")
-    _write_atomic(target, directory, payload, path)
+    _write_atomic(target, directory, payload, path, durable)
 
 
-def _write_atomic(target: str, directory: str, payload: bytes, path) -> None:
-    """Write ``payload`` to a temporary file next to ``target``, fsync, rename.
+def _write_atomic(target: str, directory: str, payload: bytes, path, durable: bool = True) -> None:
+    """Write ``payload`` to a temporary file next to ``target``, fsync, rename (and fsync
+    the directory); without the fsyncs when ``durable`` is false.
 
     The temporary file is created with mode 0o666 (less the umask) or, when ``target``
     exists, gets that file's permissions, so that the result looks like a plain write.
@@ -414,13 +421,16 @@ def _write_atomic(target: str, directory: str, payload: bytes, path) -> None:
         with os.fdopen(fd, "wb") as handle:
             handle.write(payload)
             handle.flush()
-            os.fsync(handle.fileno())
+            if durable:
+                os.fsync(handle.fileno())
         try:
             os.chmod(tmp, stat.S_IMODE(os.stat(target).st_mode))
         except FileNotFoundError:
             pass
         os.replace(tmp, target)
         tmp = None
+        if not durable:
+            return
         try:  # make the rename itself durable; not possible everywhere
             dir_fd = os.open(directory, os.O_RDONLY)
         except OSError:
