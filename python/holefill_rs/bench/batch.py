@@ -9,7 +9,9 @@ in one folder that every worker shares, then times
   the same with the Rust core on all cores, ``threads=None``);
 - :func:`holefill_rs.batch.run` with 1 and 2 local workers (one Rust thread each) and
   through a 2-worker Dask ``LocalCluster`` (when Dask is installed), without thumbnails;
-- the same with thumbnails on a tenth of the files, for their cost.
+- the same with thumbnails on a tenth of the files, for their cost;
+- the shared models (``../shared/data/models``, real scans), a bare loop on all cores
+  against the batch with 1 and 2 workers, for the worker/thread split on real sizes.
 
 The overhead per file is the 1-worker batch's wall time, less its fixed cost (a batch of one
 file, less that file's bare time), over N, minus the bare loop's time per file (load + fill
@@ -22,7 +24,7 @@ import argparse
 import tempfile
 import time
 from pathlib import Path
-from typing import Callable, List
+from typing import Callable, List, Optional
 
 import numpy as np
 
@@ -118,7 +120,38 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
         batch.run(sample, str(root / "thumbs"), workers=1, thumbnails=True)
         numbers["thumb_files"] = len(sample)
         numbers["pool1_thumbnails"] = time.perf_counter() - start
+        numbers["shared"] = _shared_models_run(root, log)
     return numbers
+
+
+def _shared_models_run(root: Path, log: Callable[[str], None]) -> Optional[dict]:
+    """The shared models (linked, not copied, into one folder): the bare loop on all cores
+    against the batch with 1 and 2 workers of one thread each, where the files are real
+    scans of 10^4-10^5 faces rather than small blobs; ``None`` when the models are absent."""
+    from .. import batch
+    from ..io import load_mesh
+    from .meshes import default_models_dir
+
+    models = sorted(p for p in default_models_dir().glob("*.obj")) if default_models_dir().is_dir() else []
+    if not models:
+        log("shared models not found: the shared-models run is left out")
+        return None
+    folder = root / "shared_in"
+    folder.mkdir()
+    paths = []
+    for model in models:
+        (folder / model.name).symlink_to(model.resolve())
+        paths.append(folder / model.name)
+    faces = sum(len(load_mesh(str(path))[1]) for path in paths)
+    shared = {"files": len(paths), "faces": faces, "names": [p.stem for p in paths]}
+    shared["bare_all_threads"], _ = _bare(paths, root / "shared_bare", threads=None)
+    for workers in (1, 2):
+        start = time.perf_counter()
+        _check(batch.run([str(folder)], str(root / f"shared_pool{workers}"), workers=workers, thumbnails=False))
+        shared[f"pool{workers}"] = time.perf_counter() - start
+    log(f"shared models: bare {shared['bare_all_threads']:.2f} s, 1 worker {shared['pool1']:.2f} s, "
+        f"2 workers {shared['pool2']:.2f} s")
+    return shared
 
 
 def markdown(n: dict, command: str) -> str:
@@ -169,6 +202,21 @@ def markdown(n: dict, command: str) -> str:
         f"output against the hash in its report, so a file lost to a power cut is done again.",
         "",
     ]
+    shared = n.get("shared")
+    if shared is None:
+        lines += ["The shared models were not found (`../shared/data/models`): their run is left out.", ""]
+    else:
+        lines += [
+            f"The {shared['files']} shared models ({', '.join(shared['names'])}; {shared['faces']:,} faces in all), "
+            f"each filled and saved (the batch's fixed cost included):",
+            "",
+            "| run | wall (s) |",
+            "|---|---|",
+            f"| bare loop, one process, Rust core on all cores (`threads=None`) | {shared['bare_all_threads']:.2f} |",
+            f"| `holefill batch --workers 1` | {shared['pool1']:.2f} |",
+            f"| `holefill batch --workers 2` (one Rust thread each) | {shared['pool2']:.2f} |",
+            "",
+        ]
     return "\n".join(lines)
 
 
