@@ -106,21 +106,32 @@ fn fill_triangle(corners: &[[f64; 3]; 3], color: [u8; 3], w: usize, h: usize, de
     let y0 = a[1].min(b[1]).min(c[1]).floor().max(0.0) as usize;
     let x1 = (a[0].max(b[0]).max(c[0]).ceil().max(0.0) as usize).min(w);
     let y1 = (a[1].max(b[1]).max(c[1]).ceil().max(0.0) as usize).min(h);
-    let edge = |p: [f64; 3], q: [f64; 3], x: f64, y: f64| (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0]);
+    // barycentric weights are affine in the sample position: start each row at x0 and step
+    let inverse = 1.0 / area;
+    let weights = |p: [f64; 3], q: [f64; 3]| {
+        let step = (p[1] - q[1]) * inverse;
+        let at = move |x: f64, y: f64| ((q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0])) * inverse;
+        (at, step)
+    };
+    let (wa_at, dwa) = weights(b, c);
+    let (wb_at, dwb) = weights(c, a);
+    let (wc_at, dwc) = weights(a, b);
     for y in y0..y1 {
-        let sy = y as f64 + 0.5;
+        let (sx, sy) = (x0 as f64 + 0.5, y as f64 + 0.5);
+        let (mut wa, mut wb, mut wc) = (wa_at(sx, sy), wb_at(sx, sy), wc_at(sx, sy));
+        let row = y * w;
         for x in x0..x1 {
-            let sx = x as f64 + 0.5;
-            let (wa, wb, wc) = (edge(b, c, sx, sy) / area, edge(c, a, sx, sy) / area, edge(a, b, sx, sy) / area);
-            if wa < 0.0 || wb < 0.0 || wc < 0.0 {
-                continue;
+            if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
+                let z = wa * a[2] + wb * b[2] + wc * c[2];
+                let at = row + x;
+                if z > depth[at] {
+                    depth[at] = z;
+                    samples[at] = color;
+                }
             }
-            let z = wa * a[2] + wb * b[2] + wc * c[2];
-            let at = y * w + x;
-            if z > depth[at] {
-                depth[at] = z;
-                samples[at] = color;
-            }
+            wa += dwa;
+            wb += dwb;
+            wc += dwc;
         }
     }
 }

@@ -158,7 +158,7 @@ def _apply(op: str, mesh, options: dict):
     return result, report.to_dict(), report.holes_filled + report.holes_left, report.holes_filled, left
 
 
-def _thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> bytes:
+def before_after_thumbnail(before, after, holes_before, first_new_face: Optional[int]) -> bytes:
     """PNG of the before/after picture: the faces around the holes, then the new faces (from
     ``first_new_face`` on, for ``fill``) or those around the holes left (else), in red."""
     import numpy as np
@@ -193,7 +193,7 @@ def process_file(load_path: str, op: str, options: dict, thumbnail: bool = True)
     if thumbnail:
         try:
             first_new_face = report["input_faces"] if op == "fill" else None
-            picture = _thumbnail((vertices, faces), result, api.detect_holes((vertices, faces)), first_new_face)
+            picture = before_after_thumbnail((vertices, faces), result, api.detect_holes((vertices, faces)), first_new_face)
         except ImportError:
             picture = None
     stats = dict(holes_found=found, holes_filled=filled, holes_left_open=left, faces_before=int(len(faces)),

@@ -115,13 +115,29 @@ def measure(count: int = 200, log: Callable[[str], None] = print) -> dict:
         for k in range(50):
             write_bytes_atomic(root / "probe.json", b"{}\n")
         numbers["atomic_write"] = (time.perf_counter() - start) / 50
-        sample = [str(p) for p in paths[: max(1, count // 10)]]
-        start = time.perf_counter()
-        batch.run(sample, str(root / "thumbs"), workers=1, thumbnails=True)
-        numbers["thumb_files"] = len(sample)
-        numbers["pool1_thumbnails"] = time.perf_counter() - start
+        sample = paths[: max(1, count // 10)]
+        _check(batch.run([str(p) for p in sample], str(root / "thumbs"), workers=1, thumbnails=True))
+        numbers["thumbnail"] = _thumbnail_seconds(sample)
         numbers["shared"] = _shared_models_run(root, log)
     return numbers
+
+
+def _thumbnail_seconds(paths: List[Path]) -> float:
+    """Mean seconds of drawing one batch thumbnail (in this process, after a warm-up)."""
+    from .. import batch
+    from ..api import detect_holes, fill_holes
+    from ..io import load_mesh
+
+    seconds = []
+    for k, path in enumerate([paths[0]] + list(paths)):
+        before = load_mesh(str(path))
+        holes = detect_holes(before)
+        after, _ = fill_holes(before, threads=1)
+        start = time.perf_counter()
+        batch.before_after_thumbnail(before, after, holes, len(before[1]))
+        if k:
+            seconds.append(time.perf_counter() - start)
+    return float(np.mean(seconds))
 
 
 def _shared_models_run(root: Path, log: Callable[[str], None]) -> Optional[dict]:
@@ -166,7 +182,7 @@ def markdown(n: dict, command: str) -> str:
 
     overhead = (n["pool1"] - n["fixed"] - n["bare"]) / count * 1e3
     overhead_fill = (n["pool1"] - n["fixed"] - n["bare_fill"]) / count * 1e3
-    thumb = ((n["pool1_thumbnails"] - n["fixed"]) / n["thumb_files"] - (n["pool1"] - n["fixed"]) / count) * 1e3
+    thumb = n["thumbnail"] * 1e3
     lines = [
         "## Many files (`holefill batch`)",
         "",
@@ -192,7 +208,8 @@ def markdown(n: dict, command: str) -> str:
         f"task, the JSON report, the atomic writes): {overhead:.1f} ms over the bare load + fill + save, "
         f"{overhead_fill:.1f} ms over the bare `fill_holes` call (goal: under 20 ms), after a fixed cost of "
         f"{n['fixed']:.2f} s per batch (starting the worker process and importing holefill, the summary). "
-        f"A thumbnail for index.html costs {thumb:.0f} ms more per file (drawn by the Rust rasteriser in the worker and written as PNG).",
+        f"A thumbnail for index.html costs {thumb:.1f} ms more per file (drawn by the core's rasteriser in the worker "
+        f"and written as PNG).",
         "",
         f"Reading: these files are small (the fill takes {n['bare_fill'] / count * 1e3:.1f} ms each), so the "
         f"disk could set the pace: one durable atomic write (temporary file, fsync, rename, fsync of the "
@@ -208,7 +225,8 @@ def markdown(n: dict, command: str) -> str:
     else:
         lines += [
             f"The {shared['files']} shared models ({', '.join(shared['names'])}; {shared['faces']:,} faces in all), "
-            f"each filled and saved (the batch's fixed cost included):",
+            f"each filled and saved (the batch's fixed cost of about {n['fixed']:.1f} s is included: on a dozen files it "
+            f"outweighs the workers' gain):",
             "",
             "| run | wall (s) |",
             "|---|---|",
