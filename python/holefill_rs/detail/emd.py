@@ -1,0 +1,142 @@
+"""Empirical Mode Decomposition of a signal on a surface (Wang, Hu et al. 2017, Algorithm 2;
+Wang et al. 2012 "EMD on surfaces"): sifting with upper and lower envelopes that are the
+biharmonic interpolations of the signal's local maxima and minima over 1-rings.
+
+Stopping rules. A sift ``t_k = t_{k-1} - (U + L)/2`` is accepted as an IMF when the
+Cauchy-type standard deviation ``SD = Σ (t_{k-1} - t_k)^2 / Σ t_{k-1}^2`` falls to
+``sd_threshold`` (0.2, Huang et al. 1998 suggest 0.2-0.3) or after ``max_sifts`` (10) sifts.
+The decomposition stops after ``imfs`` IMFs, or earlier when the residue has fewer than
+``min_extrema`` (3) local maxima or minima (it is then a trend, not an oscillation).
+``f = Σ I_j + r`` holds to round-off by construction (``r = f - Σ I_j``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..api import as_arrays, laplacian, mass_matrix
+from ..errors import MeshError
+
+#: Cauchy-type SD below which a sift is an IMF, and the cap on sifts per IMF
+SD_THRESHOLD = 0.2
+MAX_SIFTS = 10
+#: fewer local maxima or minima than this and the residue is a trend
+MIN_EXTREMA = 3
+
+
+@dataclass
+class EMDResult:
+    """``imfs`` ``(J, n)``, ``residue`` ``(n,)`` with ``signal == imfs.sum(0) + residue``;
+    ``sifts[j]`` the number of sifts of IMF ``j``; ``stop`` why the decomposition ended."""
+
+    imfs: np.ndarray
+    residue: np.ndarray
+    sifts: list = field(default_factory=list)
+    stop: str = ""
+
+
+def vertex_adjacency(n: int, faces: np.ndarray):
+    """The symmetric 1-ring adjacency of the vertices as a boolean ``scipy.sparse.csr_matrix``."""
+    import scipy.sparse as sparse
+
+    i = faces[:, [0, 1, 2, 1, 2, 0]].ravel()
+    j = faces[:, [1, 2, 0, 0, 1, 2]].ravel()
+    a = sparse.csr_matrix((np.ones(len(i), dtype=bool), (i, j)), shape=(n, n))
+    a.sum_duplicates()
+    return a
+
+
+def local_extrema(adjacency, t: np.ndarray):
+    """Boolean masks ``(maxima, minima)``: vertices whose value is strictly above (below)
+    every 1-ring neighbour's. Vertices without neighbours are neither."""
+    indptr, indices = adjacency.indptr, adjacency.indices
+    has = np.diff(indptr) > 0
+    starts = indptr[:-1][has]
+    values = t[indices]
+    upper = np.full(len(t), np.inf)
+    lower = np.full(len(t), -np.inf)
+    upper[has] = np.maximum.reduceat(values, starts)
+    lower[has] = np.minimum.reduceat(values, starts)
+    return has & (t > upper), has & (t < lower)
+
+
+class BiharmonicInterpolator:
+    """Biharmonic interpolation on a mesh: the ``u`` minimising ``uᵀ L M⁻¹ L u`` with
+    ``u = values`` at the constrained vertices (the envelope of Algorithm 2). One sparse LU
+    factorisation (SuperLU, symmetric minimum-degree ordering) of the free block per
+    constraint set; a tiny mass term keeps a component without constraints solvable."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        import scipy.sparse as sparse
+
+        lap = laplacian((vertices, faces)).tocsc()
+        mass = mass_matrix((vertices, faces)).diagonal()
+        mass = np.where(mass > 0, mass, max(mass.max(initial=0.0), 1e-300) * 1e-12)
+        self.q = (lap @ sparse.diags(1.0 / mass) @ lap).tocsr()
+        scale = abs(self.q.diagonal()).mean() if self.q.nnz else 1.0
+        self.regulariser = sparse.diags(mass / mass.mean() * scale * 1e-12).tocsr()
+
+    def __call__(self, constrained: np.ndarray, values: np.ndarray) -> np.ndarray:
+        from scipy.sparse.linalg import splu
+
+        free = ~constrained
+        out = np.array(values, dtype=np.float64)
+        if not free.any():
+            return out
+        q_free = self.q[free]
+        a = (q_free[:, free] + self.regulariser[free][:, free]).tocsc()
+        rhs = -(q_free[:, constrained] @ values[constrained])
+        out[free] = splu(a, permc_spec="MMD_AT_PLUS_A").solve(rhs)
+        return out
+
+
+def emd(mesh, signal=None, imfs: int = 3, *, sd_threshold: float = SD_THRESHOLD, max_sifts: int = MAX_SIFTS,
+        min_extrema: int = MIN_EXTREMA) -> EMDResult:
+    """Decomposes ``signal`` (``(n,)``; default the mean-curvature measure
+    :func:`holefill_rs.detail.mean_curvature_signal`) on ``mesh`` into at most ``imfs``
+    intrinsic mode functions and a residue (Algorithm 2 of Wang, Hu et al. 2017; the
+    stopping rules are in this module's doc)."""
+    from .signal import mean_curvature_signal
+
+    vertices, faces = as_arrays(mesh)
+    n = len(vertices)
+    if imfs < 1:
+        raise MeshError(f"imfs must be >= 1, got {imfs}")
+    if signal is None:
+        signal = mean_curvature_signal((vertices, faces))
+    try:
+        signal = np.asarray(signal, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise MeshError(f"signal is not numeric: {exc}") from None
+    if signal.shape != (n,):
+        raise MeshError(f"signal must have shape ({n},), got {signal.shape}")
+    if not np.all(np.isfinite(signal)):
+        raise MeshError("signal has non-finite values")
+    if n == 0 or len(faces) == 0:
+        return EMDResult(np.zeros((0, n)), signal.copy(), [], "empty mesh")
+    adjacency = vertex_adjacency(n, faces)
+    envelope = BiharmonicInterpolator(vertices, faces)
+    found, sifts, stop = [], [], f"{imfs} IMFs"
+    residue = signal.copy()
+    while len(found) < imfs:
+        maxima, minima = local_extrema(adjacency, residue)
+        if maxima.sum() < min_extrema or minima.sum() < min_extrema:
+            stop = "residue is a trend (too few extrema)"
+            break
+        t = residue.copy()
+        k = 0
+        while k < max_sifts:
+            maxima, minima = local_extrema(adjacency, t)
+            if maxima.sum() < min_extrema or minima.sum() < min_extrema:
+                break
+            mean = 0.5 * (envelope(maxima, t) + envelope(minima, t))
+            sd = float(np.sum(mean ** 2) / max(np.sum(t ** 2), 1e-300))
+            t = t - mean
+            k += 1
+            if sd <= sd_threshold:
+                break
+        found.append(t)
+        sifts.append(k)
+        residue = signal - np.sum(found, axis=0)
+    return EMDResult(np.array(found).reshape(len(found), n), residue, sifts, stop)

@@ -1,0 +1,99 @@
+"""Multi-scale detail recovery (EMD of the mean-curvature signal + HKS patch matching):
+the EMD and HKS on their own, and ``fill_holes(detail=True)`` on a smooth sphere and on a
+torus with a regular relief, against the removed surface."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import holefill_rs as hf
+from holefill_rs import _core, detail
+from holefill_rs.detail.relief import bumpy_torus, cut_hole, torus_angles
+
+
+def icosphere(subdivisions: int = 3):
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return np.asarray(sphere.vertices, dtype=np.float64), np.asarray(sphere.faces, dtype=np.int64)
+
+
+def sample_triangles(triangles: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
+    """``count`` points spread over ``triangles`` ``(k, 3, 3)`` by area."""
+    rng = np.random.default_rng(seed)
+    area = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]), axis=1)
+    pick = rng.choice(len(triangles), size=count, p=area / area.sum())
+    a, b = rng.random(count), rng.random(count)
+    flip = a + b > 1
+    a[flip], b[flip] = 1 - a[flip], 1 - b[flip]
+    t = triangles[pick]
+    return t[:, 0] + a[:, None] * (t[:, 1] - t[:, 0]) + b[:, None] * (t[:, 2] - t[:, 0])
+
+
+def chamfer(triangles_a: np.ndarray, triangles_b: np.ndarray, count: int = 20000) -> float:
+    """Symmetric mean closest-point distance between two triangle sets (sampled)."""
+    from scipy.spatial import cKDTree
+
+    a, b = sample_triangles(triangles_a, count, 1), sample_triangles(triangles_b, count, 2)
+    return 0.5 * (cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean())
+
+
+# --- EMD ---------------------------------------------------------------------------------
+
+def two_scale_signal(vertices: np.ndarray) -> np.ndarray:
+    """A fine oscillation over a coarse one on the unit sphere."""
+    x, y, z = vertices.T
+    theta, phi = np.arccos(np.clip(z, -1, 1)), np.arctan2(y, x)
+    return np.sin(9 * theta) * np.cos(6 * phi) + 2.0 * np.cos(2 * theta)
+
+
+def test_emd_reconstructs_its_signal_exactly():
+    vertices, faces = icosphere(4)
+    signal = two_scale_signal(vertices)
+    result = detail.emd((vertices, faces), signal, imfs=3)
+    assert 1 <= len(result.imfs) <= 3 and len(result.sifts) == len(result.imfs)
+    assert np.abs(result.imfs.sum(0) + result.residue - signal).max() <= 1e-12 * np.abs(signal).max()
+    # the default signal is the mean-curvature measure, and reconstructs too
+    default = detail.emd((vertices, faces))
+    f = detail.mean_curvature_signal((vertices, faces))
+    assert np.abs(default.imfs.sum(0) + default.residue - f).max() <= 1e-12 * np.abs(f).max()
+
+
+def test_first_imf_alternates_in_sign_between_its_extrema():
+    """The IMF condition within a stated tolerance: at >= 90 % of the first IMF's local maxima
+    it is positive and at >= 90 % of its minima negative, and the fine oscillation is what
+    it took (it correlates with the fine part of the signal by > 0.9)."""
+    vertices, faces = icosphere(4)
+    signal = two_scale_signal(vertices)
+    first = detail.emd((vertices, faces), signal, imfs=2).imfs[0]
+    from holefill_rs.detail.emd import local_extrema, vertex_adjacency
+
+    maxima, minima = local_extrema(vertex_adjacency(len(vertices), faces), first)
+    assert maxima.sum() > 20 and minima.sum() > 20
+    assert np.mean(first[maxima] > 0) >= 0.9
+    assert np.mean(first[minima] < 0) >= 0.9
+    x, y, z = vertices.T
+    fine = np.sin(9 * np.arccos(np.clip(z, -1, 1))) * np.cos(6 * np.arctan2(y, x))
+    assert np.corrcoef(first, fine)[0, 1] > 0.9
+
+
+def test_emd_refuses_a_signal_of_the_wrong_shape():
+    vertices, faces = icosphere(1)
+    with pytest.raises(hf.MeshError, match="signal must have shape"):
+        detail.emd((vertices, faces), np.zeros(3))
+
+
+# --- HKS ---------------------------------------------------------------------------------
+
+def test_hks_is_constant_over_a_sphere():
+    """On an icosphere every vertex is alike: the HKS at each time varies by < 1 % over
+    the vertices (k = 25 eigenpairs: the complete eigenspaces of degree 0 to 4)."""
+    vertices, faces = icosphere(3)
+    signature = detail.hks((vertices, faces), k=25, times=20)
+    assert signature.values.shape == (len(vertices), 20)
+    spread = signature.values.std(0) / signature.values.mean(0)
+    assert spread.max() < 0.01
+    assert np.all(np.diff(signature.times) > 0) and np.all(signature.values > 0)
+
+
+# --- recovery ----------------------------------------------------------------------------
