@@ -53,9 +53,11 @@ def test_emd_reconstructs_its_signal_exactly():
     result = detail.emd((vertices, faces), signal, imfs=3)
     assert 1 <= len(result.imfs) <= 3 and len(result.sifts) == len(result.imfs)
     assert np.abs(result.imfs.sum(0) + result.residue - signal).max() <= 1e-12 * np.abs(signal).max()
-    # the default signal is the mean-curvature measure, and reconstructs too
+    # the default signal is the mean-curvature measure per unit area, and reconstructs too
+    vertices, faces = bumpy_torus(bumps_u=8, bumps_v=4, samples=6)
     default = detail.emd((vertices, faces))
-    f = detail.mean_curvature_signal((vertices, faces))
+    f = detail.mean_curvature_density((vertices, faces))
+    assert len(default.imfs) == 3
     assert np.abs(default.imfs.sum(0) + default.residue - f).max() <= 1e-12 * np.abs(f).max()
 
 
@@ -97,3 +99,54 @@ def test_hks_is_constant_over_a_sphere():
 
 
 # --- recovery ----------------------------------------------------------------------------
+
+def check_fill_keeps_the_input(holed, filled, report):
+    vertices, faces = holed
+    v, f = filled
+    assert np.array_equal(v[: len(vertices)], vertices)
+    assert np.array_equal(f[: len(faces)], faces)
+    mesh = trimesh.Trimesh(v, f, process=False)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert _core.self_intersections(v, f) == 0
+
+
+def test_detail_barely_changes_a_smooth_sphere():
+    vertices, faces = icosphere(4)
+    holed_v, holed_f, truth = cut_hole(vertices, faces, vertices[np.argmax(vertices[:, 2])], 0.35)
+    (sv, sf), smooth_report = hf.fill_holes((holed_v, holed_f))
+    (dv, df), report = hf.fill_holes((holed_v, holed_f), detail=True)
+    check_fill_keeps_the_input((holed_v, holed_f), (dv, df), report)
+    entry = report.holes[0].detail
+    assert entry is not None and entry["status"] in ("recovered", "kept_smooth")
+    smooth = chamfer(sv[sf[len(holed_f):]], truth)
+    detailed = chamfer(dv[df[len(holed_f):]], truth)
+    assert abs(detailed - smooth) < 0.05 * smooth, (smooth, detailed)
+
+
+def test_detail_recovers_a_regular_relief_from_a_true_twin():
+    bumps_u, bumps_v = 16, 8
+    vertices, faces = bumpy_torus(bumps_u=bumps_u, bumps_v=bumps_v)
+    centre = np.array([1.45 * np.cos(0.1), 1.45 * np.sin(0.1), 0.0])
+    holed_v, holed_f, truth = cut_hole(vertices, faces, centre, 0.3)
+    (sv, sf), smooth_report = hf.fill_holes((holed_v, holed_f))
+    (dv, df), report = hf.fill_holes((holed_v, holed_f), detail=True)
+    assert report.filled == 1 and len(sv) == len(dv) and np.array_equal(sf, df)
+    check_fill_keeps_the_input((holed_v, holed_f), (dv, df), report)
+    entry = report.holes[0].detail
+    assert entry["status"] == "recovered", entry
+    smooth = chamfer(sv[sf[len(holed_f):]], truth)
+    detailed = chamfer(dv[df[len(holed_f):]], truth)
+    assert detailed <= 0.6 * smooth, (smooth, detailed)
+    # the source is a true twin: its offset is a whole number of periods, within a tenth
+    offset = torus_angles(np.array(entry["source_centre"])) - torus_angles(np.array(entry["target_centre"]))
+    periods = offset[0] / np.array([2 * np.pi / bumps_u, 2 * np.pi / bumps_v])
+    assert np.all(np.abs(periods - np.round(periods)) <= 0.1), periods
+    assert np.round(periods).any()  # another place, not the hole itself
+
+
+def test_recover_detail_refuses_a_bad_region():
+    vertices, faces = icosphere(2)
+    with pytest.raises(hf.MeshError, match="region must be"):
+        detail.recover_detail((vertices, faces), np.zeros(3, dtype=bool))
+    with pytest.raises(hf.MeshError, match="detail radius"):
+        detail.recover_detail((vertices, faces), np.zeros(len(vertices), dtype=bool), radius=-1.0)

@@ -341,7 +341,8 @@ class HoleFill:
     ``refined`` and ``fairing`` say how the stitched patch was finished; ``shape_note`` says
     why it is less refined or faired than asked (a finished patch failed validation);
     ``crossing`` what the patch of a hole whose loop passes through the mesh may cross
-    (``fill_pierced_loops``, the default)."""
+    (``fill_pierced_loops``, the default). ``detail`` is the report of the detail recovery
+    (``fill_holes(detail=True)``; see :func:`holefill_rs.detail.recover_detail`)."""
 
     index: int
     boundary_edges: int
@@ -357,6 +358,7 @@ class HoleFill:
     fairing: str = "none"
     shape_note: Optional[str] = None
     crossing: Optional[str] = None
+    detail: Optional[dict] = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready dictionary."""
@@ -402,6 +404,9 @@ def fill_holes(
     density: float = 1.0,
     fill_pierced_loops: bool = True,
     attributes: Optional[Attributes] = None,
+    detail: bool = False,
+    eta: Sequence[float] = (1.0, 1.0, 1.0),
+    detail_radius: Optional[float] = None,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -443,6 +448,11 @@ def fill_holes(
     chart of their loop (see :mod:`holefill_rs.carry`); the report's ``attributes`` says
     what was carried, interpolated and dropped. A textured ``trimesh.Trimesh`` comes back
     with its vertices split along the texture seams again, as trimesh keeps them.
+
+    With ``detail`` the filled (refined, faired) patches then get the surface detail of the
+    most similar parts of the mesh (:func:`holefill_rs.detail.recover_detail`: EMD of the
+    mean curvature, HKS patch matching; ``eta`` weights the IMFs, ``detail_radius`` sets
+    the patch radius); each filled hole's ``detail`` reports it.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
@@ -463,6 +473,8 @@ def fill_holes(
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])
+    if detail:
+        v = _recover_detail(v, f, data, eta, detail_radius)
     if not carrying:
         data["attributes"] = None if attrs is None else AttributeReport()
         return _with_attributes(mesh, v, f, attrs), FillReport(**data)
@@ -476,6 +488,18 @@ def fill_holes(
     attrs, attr_report = carry.after_fill(attrs, v, f, data["input_vertices"], data["input_faces"])
     data["attributes"] = attr_report if clean_attr_report is None else _merged(clean_attr_report, attr_report)
     return _with_attributes(mesh, v, f, attrs), FillReport(**data)
+
+
+def _recover_detail(v: np.ndarray, f: np.ndarray, data: dict, eta, detail_radius) -> np.ndarray:
+    """The filled vertices with detail recovered, each filled hole's ``detail`` set."""
+    from .detail import recover_detail
+
+    (detailed, _), reports = recover_detail((v, f), FillReport(**data), eta=eta, radius=detail_radius)
+    by_hole = {r["hole"]: r for r in reports}
+    for h in data["holes"]:
+        if h.status == "filled":
+            h.detail = by_hole.get(h.index, {"status": "kept_smooth", "reason": "no new vertices to carry detail"})
+    return detailed
 
 
 def _changes_the_mesh(report: CleanReport) -> bool:

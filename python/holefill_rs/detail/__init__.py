@@ -15,6 +15,6 @@ The stages, one module each: :mod:`.signal` (``f = n · δ``), :mod:`.emd`, :mod
 from .emd import EMDResult, emd
 from .hks import HKS, hks
 from .recover import recover_detail
-from .signal import mean_curvature_signal
+from .signal import mean_curvature_density, mean_curvature_signal
 
-__all__ = ["EMDResult", "HKS", "emd", "hks", "mean_curvature_signal", "recover_detail"]
+__all__ = ["EMDResult", "HKS", "emd", "hks", "mean_curvature_density", "mean_curvature_signal", "recover_detail"]

@@ -93,18 +93,18 @@ class BiharmonicInterpolator:
 
 def emd(mesh, signal=None, imfs: int = 3, *, sd_threshold: float = SD_THRESHOLD, max_sifts: int = MAX_SIFTS,
         min_extrema: int = MIN_EXTREMA) -> EMDResult:
-    """Decomposes ``signal`` (``(n,)``; default the mean-curvature measure
-    :func:`holefill_rs.detail.mean_curvature_signal`) on ``mesh`` into at most ``imfs``
+    """Decomposes ``signal`` (``(n,)``; default the mean-curvature measure per unit area
+    :func:`holefill_rs.detail.mean_curvature_density`, what detail recovery decomposes) on ``mesh`` into at most ``imfs``
     intrinsic mode functions and a residue (Algorithm 2 of Wang, Hu et al. 2017; the
     stopping rules are in this module's doc)."""
-    from .signal import mean_curvature_signal
+    from .signal import mean_curvature_density
 
     vertices, faces = as_arrays(mesh)
     n = len(vertices)
     if imfs < 1:
         raise MeshError(f"imfs must be >= 1, got {imfs}")
     if signal is None:
-        signal = mean_curvature_signal((vertices, faces))
+        signal = mean_curvature_density((vertices, faces))
     try:
         signal = np.asarray(signal, dtype=np.float64)
     except (TypeError, ValueError) as exc:

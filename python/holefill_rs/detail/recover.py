@@ -8,6 +8,14 @@ to the region's border and ``e`` the mean edge length around it,
 ``r1 = max(2 d, d + 4 e)`` — a patch centred anywhere in the region reaches well into the
 known surface around it, which is what its alignment is measured on.
 
+The signal decomposed and transferred is ``f = n · δ`` (eq. 1) per unit area, ``f_i / A_i``
+with ``A_i`` the area the cotangent weights integrate over
+(:func:`.signal.signal_areas`): about ``-2 H``. The paper decomposes ``f`` itself, which on
+irregular meshes — every refined fill is one — mostly varies with the vertex areas: on a
+sphere ``f_i = -4 A_i / R`` exactly, so its IMFs are the sampling pattern, and moving them
+to another sampling writes that pattern into the geometry. Per unit area the sphere's
+signal is constant. The reconstruction (eq. 11) asks for the change times ``A_i``.
+
 EMD runs on the part of the mesh the transfer reads and writes — the vertices within
 ``r1`` of the region or of the source vertices it copies from — rather than on the whole
 surface as in the paper (the decomposition is local; README "Detail recovery" gives what
@@ -21,13 +29,13 @@ from typing import Optional
 import numpy as np
 
 from .. import _core
-from ..api import as_arrays, like, mass_matrix
+from ..api import as_arrays, like
 from ..errors import MeshError
 from .emd import emd
 from .hks import EIGENPAIRS, hks
 from .reconstruct import reconstruct
 from .search import find_similar_patches
-from .signal import mean_curvature_signal
+from .signal import mean_curvature_density, signal_areas
 from .transfer import correspondences, transferred_signal
 
 #: share of the vertices taken as k nearest descriptors (the paper's 0.1 %), at least this many
@@ -125,9 +133,9 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
     clock = time.perf_counter()
     signature = hks((vertices, faces), k=eigenpairs)
     hks_seconds = time.perf_counter() - clock
-    signal = mean_curvature_signal((vertices, faces))
+    areas = signal_areas(vertices, faces)
+    signal = mean_curvature_density((vertices, faces))
     normals = _core.vertex_normals(vertices, faces)
-    areas = mass_matrix((vertices, faces)).diagonal()
     intersections_before = _core.self_intersections(vertices, faces)
     out = vertices.copy()
     reports = []
@@ -167,8 +175,11 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     report["alignment_error"] = float(np.sqrt(np.mean([m.error for m in matches])))
 
     clock = time.perf_counter()
-    targets, sources = correspondences(out, region_idx, matches, np.flatnonzero(eligible), r1)
-    used = np.unique(np.concatenate([region_idx, sources]))
+    # the signal is transferred to the region and the fixed ring around it, whose umbrella
+    # rows see the region's positions too (eq. 11 over the region's rows and the ring's)
+    ring = np.unique(faces[mask[faces].any(1)])
+    targets, sources, weights = correspondences(out, ring, matches, np.flatnonzero(eligible), r1)
+    used = np.unique(np.concatenate([ring, sources]))
     dist, _ = cKDTree(out[used]).query(out, distance_upper_bound=r1)
     sub_faces, sub_idx = _submesh(faces, np.isfinite(dist))
     decomposition = emd((out[sub_idx], sub_faces), signal[sub_idx], imfs)
@@ -182,9 +193,9 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     full_imfs[:, sub_idx] = decomposition.imfs
     full_residue = np.zeros(n)
     full_residue[sub_idx] = decomposition.residue
-    new_signal = transferred_signal(n, targets, sources, full_imfs, full_residue, areas, eta)
+    new_signal = transferred_signal(n, targets, sources, weights, full_imfs, full_residue, eta)
     change = np.zeros(n)
-    change[region_idx] = new_signal[region_idx] - signal[region_idx]
+    change[ring] = (new_signal[ring] - signal[ring]) * areas[ring]
     seconds["transfer"] = round(time.perf_counter() - clock, 4)
 
     clock = time.perf_counter()

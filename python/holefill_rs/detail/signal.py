@@ -23,3 +23,26 @@ def mean_curvature_signal(mesh) -> np.ndarray:
     vertices, faces = as_arrays(mesh)
     normals = _core.vertex_normals(vertices, faces)
     return np.einsum("ij,ij->i", normals, umbrella(vertices, faces))
+
+
+def signal_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The area that ``f`` integrates over at each vertex: ``A_i = Σ_j w_ij |v_j - v_i|² / 8``
+    (the circumcentric Voronoi area the cotangent weights imply), so that ``f / A`` is
+    ``-2 H`` whatever the sampling — exactly so for vertices on a sphere, where
+    ``f_i = -4 A_i / R``. Where obtuse triangles make it small or negative (below half the
+    mixed Voronoi area of :func:`holefill_rs.mass_matrix`), the mixed area is used."""
+    from ..api import mass_matrix
+
+    lap = laplacian((vertices, faces)).tocoo()
+    off = lap.row != lap.col
+    rows, cols, w = lap.row[off], lap.col[off], 2.0 * lap.data[off]
+    voronoi = np.bincount(rows, weights=w * np.sum((vertices[rows] - vertices[cols]) ** 2, axis=1), minlength=len(vertices)) / 8
+    mixed = mass_matrix((vertices, faces)).diagonal()
+    return np.where(voronoi > 0.5 * mixed, voronoi, mixed)
+
+
+def mean_curvature_density(mesh) -> np.ndarray:
+    """``f_i / A_i`` (:func:`mean_curvature_signal` over :func:`signal_areas`), about
+    ``-2 H``: the signal that detail recovery decomposes, independent of the sampling."""
+    vertices, faces = as_arrays(mesh)
+    return mean_curvature_signal((vertices, faces)) / signal_areas(vertices, faces)

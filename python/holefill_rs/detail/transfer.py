@@ -3,49 +3,58 @@ region takes, per IMF, the mean of the IMF at its closest source vertex under ea
 aligned winning patch that contains it, scaled by ``η_j``; the residue of the smooth
 completion is kept.
 
-``f = n · δ`` is an integrated quantity (about ``-2 H`` times the vertex's area), so it is
-moved as a density: the source value is divided by the source vertex's area and
-multiplied by the target vertex's, which keeps the transfer independent of how the two
-regions happen to be sampled."""
+The IMFs moved are those of the signal per unit area (see :mod:`.recover`), so two
+differently sampled regions exchange the same quantity."""
 
 from __future__ import annotations
 
 import numpy as np
 
 
+#: source vertices that share the transfer to one mapped point (inverse-distance weighted)
+INTERPOLATION_NEIGHBOURS = 4
+
+
 def correspondences(vertices: np.ndarray, region_idx: np.ndarray, matches, eligible_idx: np.ndarray, r1: float):
-    """``(targets, sources)`` pairs of vertex indices: for each region vertex, its closest
-    eligible source vertex under the map of every winning patch that contains it (the
-    nearest patch's map where none does) — the set ``C(v_i)`` of eq. 9."""
+    """``(targets, sources, weights)``: for each region vertex and each winning patch that
+    contains it (the nearest patch where none does), the vertex mapped by the patch's
+    rigid map onto the source side, and there its :data:`INTERPOLATION_NEIGHBOURS`
+    closest eligible source vertices with inverse-distance weights summing to 1 per
+    mapped point — the set ``C(v_i)`` of eq. 9, read between the source vertices rather
+    than at the closest one, so that two differently sampled regions do not alias."""
     from scipy.spatial import cKDTree
 
     tree = cKDTree(vertices[eligible_idx])
     points = vertices[region_idx]
     centres = np.array([vertices[m.centre] for m in matches])
-    inside = np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2) <= r1
-    nearest = np.argmin(np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2), axis=1)
-    inside[np.arange(len(points)), nearest] = True
-    targets, sources = [], []
+    distance = np.linalg.norm(points[:, None, :] - centres[None, :, :], axis=2)
+    inside = distance <= r1
+    inside[np.arange(len(points)), np.argmin(distance, axis=1)] = True
+    k = int(min(INTERPOLATION_NEIGHBOURS, len(eligible_idx)))
+    targets, sources, weights = [], [], []
     for p, m in enumerate(matches):
         rows = np.flatnonzero(inside[:, p])
-        _, idx = tree.query(points[rows] @ m.rotation.T + m.translation)
-        targets.append(region_idx[rows])
-        sources.append(eligible_idx[idx])
-    return np.concatenate(targets), np.concatenate(sources)
+        dist, idx = tree.query(points[rows] @ m.rotation.T + m.translation, k=k)
+        dist, idx = dist.reshape(len(rows), k), idx.reshape(len(rows), k)
+        w = 1.0 / np.maximum(dist, 1e-12 * max(r1, 1e-300)) ** 2
+        w /= w.sum(1, keepdims=True)
+        targets.append(np.repeat(region_idx[rows], k))
+        sources.append(eligible_idx[idx.ravel()])
+        weights.append(w.ravel())
+    return np.concatenate(targets), np.concatenate(sources), np.concatenate(weights)
 
 
-def transferred_signal(n: int, targets: np.ndarray, sources: np.ndarray, imfs: np.ndarray, residue: np.ndarray,
-                       areas: np.ndarray, eta) -> np.ndarray:
+def transferred_signal(n: int, targets: np.ndarray, sources: np.ndarray, weights: np.ndarray, imfs: np.ndarray,
+                       residue: np.ndarray, eta) -> np.ndarray:
     """``f̃`` of eq. 13 at the target vertices (``(n,)``, NaN elsewhere): ``Σ_j η_j Î_j + r``
-    with ``Î_j`` the area-density mean of eq. 9 and ``r`` the residue (both ``imfs``
-    ``(J, n)`` and ``residue`` ``(n,)`` indexed like the mesh)."""
+    with ``Î_j`` the weighted mean of eq. 9 over the correspondences and ``r`` the residue
+    (``imfs`` ``(J, n)`` and ``residue`` ``(n,)`` indexed like the mesh)."""
     eta = np.asarray(eta, dtype=np.float64)
-    weights = np.zeros(len(imfs))
-    weights[: min(len(eta), len(imfs))] = eta[: len(imfs)]
-    density = (weights @ imfs)[sources] / areas[sources]
-    total = np.bincount(targets, weights=density, minlength=n)
-    count = np.bincount(targets, minlength=n)
+    scale = np.zeros(len(imfs))
+    scale[: min(len(eta), len(imfs))] = eta[: len(imfs)]
+    total = np.bincount(targets, weights=weights * (scale @ imfs)[sources], minlength=n)
+    count = np.bincount(targets, weights=weights, minlength=n)
     out = np.full(n, np.nan)
     hit = count > 0
-    out[hit] = total[hit] / count[hit] * areas[hit] + residue[hit]
+    out[hit] = total[hit] / count[hit] + residue[hit]
     return out
