@@ -150,3 +150,23 @@ def test_recover_detail_refuses_a_bad_region():
         detail.recover_detail((vertices, faces), np.zeros(3, dtype=bool))
     with pytest.raises(hf.MeshError, match="detail radius"):
         detail.recover_detail((vertices, faces), np.zeros(len(vertices), dtype=bool), radius=-1.0)
+
+
+def test_cli_fill_with_detail_writes_mesh_report_and_figure(tmp_path):
+    import json
+
+    from conftest import run_cli
+    from holefill_rs import io
+
+    vertices, faces = bumpy_torus(bumps_u=12, bumps_v=6, samples=6)
+    holed_v, holed_f, _ = cut_hole(vertices, faces, [1.45, 0.0, 0.0], 0.3)
+    src, out, rep, fig = tmp_path / "in.ply", tmp_path / "out.ply", tmp_path / "r.json", tmp_path / "f.png"
+    io.save_mesh(str(src), holed_v, holed_f)
+    done = run_cli("fill", src, "-o", out, "--detail", "--eta", "1,1,1", "--report", rep, "--figure", fig)
+    assert done.returncode == 0, done.stderr
+    assert out.is_file() and fig.is_file() and fig.stat().st_size > 10000
+    hole = json.loads(rep.read_text())["holes"][0]
+    assert hole["detail"]["status"] in ("recovered", "kept_smooth") and hole["detail"]["seconds"]["hks"] > 0
+    bad = run_cli("fill", src, "-o", tmp_path / "bad.ply", "--figure", tmp_path / "g.png")
+    assert bad.returncode == 2 and bad.stderr.startswith("holefill: error: --figure") and len(bad.stderr.splitlines()) == 1
+    assert not (tmp_path / "bad.ply").exists() and not (tmp_path / "g.png").exists()

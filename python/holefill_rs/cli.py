@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import threading
@@ -81,6 +82,15 @@ def write_json(path: str, data: dict) -> None:
     from .io import write_bytes_atomic
 
     write_bytes_atomic(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
+
+
+def _check_figure_path(path: str, detail: bool) -> None:
+    if not detail:
+        raise MeshError("--figure shows the detail recovery: add --detail")
+    if Path(path).suffix.lower() != ".png":
+        raise MeshError(f"cannot write '{path}': the figure is a PNG (use a .png name)")
+    if not Path(path).resolve().parent.is_dir():
+        raise MeshError(f"cannot write '{path}': directory '{Path(path).resolve().parent}' does not exist")
 
 
 def _check_output_path(path: str) -> None:
@@ -187,11 +197,19 @@ def cmd_fill(args, console: Console) -> int:
     from . import api, io
 
     _check_output_path(args.output)
+    if args.figure:
+        _check_figure_path(args.figure, args.detail)
     with console.stage("reading", 1, 3):
         mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("filling holes", 2, 3):
         filled, report = api.fill_holes(mesh, holes=args.holes, threads=args.threads, **_fill_options(args))
     with console.stage("writing", 3, 3):
+        if args.figure:
+            from .detail.figure import save_detail_figure
+
+            smooth, _ = api.fill_holes(mesh, holes=args.holes, threads=args.threads,
+                                       **{**_fill_options(args), "detail": False})
+            save_detail_figure(mesh[:2], smooth[:2], filled[:2], report, args.figure)
         io.save_mesh(args.output, *filled[:2], attributes=filled[2])
         if args.report:
             write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
@@ -204,6 +222,11 @@ def cmd_fill(args, console: Console) -> int:
             console.debug(f"  hole {h.index}: {h.boundary_edges} edges, {h.method}, +{h.new_faces} faces")
             if h.shape_note:
                 console.info(f"  hole {h.index}: {h.shape_note}")
+            if h.detail is not None:
+                d = h.detail
+                console.info(f"  hole {h.index}: detail {d['status'].replace('_', ' ')}"
+                             + (f": {d['reason']}" if d.get("reason") else
+                                f" from {d['target_patches']} patch(es), alignment error {d['alignment_error']:.3g}"))
         else:
             console.info(f"  hole {h.index} ({h.boundary_edges} edges) {h.status.replace('_', ' ')}: {h.reason}")
     _tell_attributes(console, report.attributes)
@@ -300,13 +323,31 @@ def _add_fill_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--keep-pierced", action="store_true",
                    help="leave open the holes whose own loop passes through the mesh (by default they are "
                         "filled, their patches crossing only what the loop crosses)")
+    p.add_argument("--detail", action="store_true",
+                   help="recover surface detail in the filled patches from the most similar parts of the mesh "
+                        "(EMD of the mean curvature, HKS patch matching)")
+    p.add_argument("--eta", type=_eta_list, default=(1.0, 1.0, 1.0), metavar="A,B,C",
+                   help="weights of the detail's IMFs, finest first (default 1,1,1; >1 enhances, <1 smooths)")
+    p.add_argument("--detail-radius", type=_positive_float, metavar="R",
+                   help="patch radius of the detail search (default: from each hole's size)")
 
 
 def _fill_options(args) -> dict:
     """The keyword arguments of ``fill_holes`` that :func:`_add_fill_options` set."""
     return dict(method=args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
                 keep_borders=args.keep_borders, fair=args.fair, refine=args.refine, density=args.density,
-                clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced)
+                clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced, detail=args.detail,
+                eta=args.eta, detail_radius=args.detail_radius)
+
+
+def _eta_list(text: str) -> tuple:
+    try:
+        values = tuple(float(t) for t in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got '{text}'") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected comma-separated finite numbers, got '{text}'")
+    return values
 
 
 def _index_list(text: str) -> List[int]:
@@ -470,6 +511,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fill only these holes (indices as `holefill holes` lists them)")
     p.add_argument("--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)")
     _add_fill_options(p)
+    p.add_argument("--figure", metavar="F.png",
+                   help="with --detail: write a PNG of the holed input, the smooth fill, the detailed fill and "
+                        "the source regions")
     p.add_argument("--strict", action="store_true", help="exit with status 3 when a hole is left open")
     p.set_defaults(func=cmd_fill)
 

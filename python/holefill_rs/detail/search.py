@@ -16,8 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: target patches per region at most, and ICP iterations per candidate
+#: target patches per region at most; ICP iterations per candidate and start (screening),
+#: then for the best candidate of each target (refinement)
 MAX_TARGETS = 6
+SCREEN_ITERATIONS = 4
 ICP_ITERATIONS = 10
 #: known points of a target patch used in the alignment, at most
 ALIGN_POINTS = 256
@@ -136,7 +138,8 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
     """For each target patch centred in ``region`` (a boolean mask), the best-aligned source
     patch among the ``neighbours`` nearest HKS descriptors (per time domain: all times,
     the lower 3/4 and the lower half) of the patches centred on ``known`` vertices at
-    least ``2 r1`` from the region. Returns ``(matches, source_mask)``: a :class:`Match`
+    least ``2 r1`` from the region (each candidate from two starts, :data:`SCREEN_ITERATIONS`
+    ICP steps each; the best refined by :data:`ICP_ITERATIONS` more). Returns ``(matches, source_mask)``: a :class:`Match`
     per target patch, and the known vertices eligible as sources."""
     from scipy.spatial import cKDTree
 
@@ -191,17 +194,18 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
             if len(src) < 3:
                 continue
             # start 1: Kabsch on HKS-matched points (the paper); start 2: centroids and mean normals
-            near = np.argmin(((x_hks[:, None, :] - hks_unit[src][:, match_cols][None, :, :]) ** 2).sum(-1), axis=1)
+            s_hks = hks_unit[src][:, match_cols]
+            near = np.argmin((s_hks ** 2).sum(1)[None, :] - 2.0 * x_hks @ s_hks.T, axis=1)
             starts = [kabsch(x, vertices[src[near]])]
             rot = _rotation_between(t_normal, _unit(normals[src].sum(0)))
             starts.append((rot, vertices[src].mean(0) - rot @ t_centroid))
             for r, t in starts:
-                r, t, err = _icp(x, r, t, source_tree, source_points, source_normals, ICP_ITERATIONS)
+                r, t, err = _icp(x, r, t, source_tree, source_points, source_normals, SCREEN_ITERATIONS)
                 if best is None or err < best[2]:
                     best = (r, t, err)
         if best is None:
             continue
-        r, t, err = best
+        r, t, err = _icp(x, best[0], best[1], source_tree, source_points, source_normals, ICP_ITERATIONS)
         matches.append(Match(int(centre), r, t, err, r @ vertices[centre] + t, len(chosen[i])))
     return matches, eligible
 
