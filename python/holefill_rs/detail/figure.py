@@ -6,16 +6,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import MeshError
+
 
 def save_detail_figure(holed, smooth, detailed, report, path: str, *, dpi: int = 110) -> None:
     """Writes a PNG of four panels: around the first hole with a detail report, the holed
     input, the smooth fill and the detailed fill (new faces tinted), and the source region
     (faces within r1 of the winning patches' centres, blue), seen from the same direction."""
-    import matplotlib
+    import io
 
+    try:
+        import matplotlib
+    except ImportError:
+        raise MeshError("the detail figure needs matplotlib (pip install matplotlib)") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
+
+    from ..io import write_bytes_atomic
 
     hv, hf_ = np.asarray(holed[0], dtype=float), np.asarray(holed[1], dtype=np.int64)
     sv, sf = np.asarray(smooth[0], dtype=float), np.asarray(smooth[1], dtype=np.int64)
@@ -72,8 +80,10 @@ def save_detail_figure(holed, smooth, detailed, report, path: str, *, dpi: int =
         axes[3].set_axis_off()
         axes[3].set_title("no source region", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
     plt.close(fig)
+    write_bytes_atomic(path, buffer.getvalue())
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
