@@ -6,6 +6,7 @@ Laplace-Beltrami problem ``-L φ = λ M φ`` (``M`` the lumped Voronoi mass matr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -13,9 +14,12 @@ from ..api import as_arrays, laplacian, mass_matrix
 from ..errors import MeshError
 
 #: eigenpairs and times by default. The paper takes k = 300; ARPACK's time grows with k
-#: (on armadillo, 25k vertices: see README "Detail recovery"), and 100 keeps the
-#: 10-second budget of one hole there.
+#: and the size (README "Detail recovery" has the measurements): 100 keeps one hole in
+#: armadillo (25k vertices) within 10 s, and above LARGE_MESH vertices LARGE_MESH_EIGENPAIRS
+#: keep a 141k-vertex model within a minute.
 EIGENPAIRS = 100
+LARGE_MESH = 50_000
+LARGE_MESH_EIGENPAIRS = 50
 TIMES = 100
 
 
@@ -49,11 +53,14 @@ def laplace_eigenpairs(vertices: np.ndarray, faces: np.ndarray, k: int):
     return np.maximum(values[order], 0.0), vectors[:, order]
 
 
-def hks(mesh, k: int = EIGENPAIRS, times: int = TIMES) -> HKS:
+def hks(mesh, k: Optional[int] = None, times: int = TIMES) -> HKS:
     """The heat kernel signature of every vertex of ``mesh`` at ``times`` times log-spaced
     over ``[4 ln 10 / λ_k, 4 ln 10 / λ_2]`` from the ``k`` smallest eigenpairs (``λ_2`` the
-    first non-zero eigenvalue). Returns :class:`HKS`."""
+    first non-zero eigenvalue; ``k`` by default :data:`EIGENPAIRS`, or
+    :data:`LARGE_MESH_EIGENPAIRS` above :data:`LARGE_MESH` vertices). Returns :class:`HKS`."""
     vertices, faces = as_arrays(mesh)
+    if k is None:
+        k = EIGENPAIRS if len(vertices) <= LARGE_MESH else LARGE_MESH_EIGENPAIRS
     if times < 1:
         raise MeshError(f"times must be >= 1, got {times}")
     eigenvalues, vectors = laplace_eigenpairs(vertices, faces, k)

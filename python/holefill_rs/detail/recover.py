@@ -17,7 +17,7 @@ to another sampling writes that pattern into the geometry. Per unit area the sph
 signal is constant. The reconstruction (eq. 11) asks for the change times ``A_i``.
 
 EMD runs on the part of the mesh the transfer reads and writes — the vertices within
-``r1`` of the region or of the source vertices it copies from — rather than on the whole
+``r1 / 2`` of the region or of the source vertices it copies from — rather than on the whole
 surface as in the paper (the decomposition is local; README "Detail recovery" gives what
 that costs against the whole-mesh EMD)."""
 
@@ -32,12 +32,14 @@ from .. import _core
 from ..api import as_arrays, like
 from ..errors import MeshError
 from .emd import emd
-from .hks import EIGENPAIRS, hks
+from .hks import hks
 from .reconstruct import reconstruct
 from .search import find_similar_patches
 from .signal import mean_curvature_density, signal_areas
 from .transfer import correspondences, transferred_signal
 
+#: EMD runs on the vertices within this many r1 of the region, its ring and their sources
+EMD_MARGIN = 0.5
 #: share of the vertices taken as k nearest descriptors (the paper's 0.1 %), at least this many
 NEIGHBOUR_SHARE = 0.001
 MIN_NEIGHBOURS = 8
@@ -103,7 +105,7 @@ def _face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 
 def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float] = None, imfs: int = 3,
-                   eigenpairs: int = EIGENPAIRS):
+                   eigenpairs: Optional[int] = None):
     """Recovers the surface detail of ``region`` of ``mesh`` from the most similar parts of
     the same surface and returns ``(mesh, reports)``: the mesh with only the region's
     vertices moved, and per region (a connected part of a boolean vertex mask, or a filled
@@ -115,7 +117,7 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
 
     ``eta`` weights the IMFs (eq. 13; ``(1, 1, 1)`` transfers them as found, larger values
     enhance, smaller smooth), ``radius`` overrides r1, ``imfs`` is the number of IMFs and
-    ``eigenpairs`` the number of Laplace eigenpairs of the HKS.
+    ``eigenpairs`` the number of Laplace eigenpairs of the HKS (default: see :func:`.hks.hks`).
     """
     vertices, faces = as_arrays(mesh)
     n = len(vertices)
@@ -180,7 +182,7 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     ring = np.unique(faces[mask[faces].any(1)])
     targets, sources, weights = correspondences(out, ring, matches, np.flatnonzero(eligible), r1)
     used = np.unique(np.concatenate([ring, sources]))
-    dist, _ = cKDTree(out[used]).query(out, distance_upper_bound=r1)
+    dist, _ = cKDTree(out[used]).query(out, distance_upper_bound=EMD_MARGIN * r1)
     sub_faces, sub_idx = _submesh(faces, np.isfinite(dist))
     decomposition = emd((out[sub_idx], sub_faces), signal[sub_idx], imfs)
     seconds["emd"] = round(time.perf_counter() - clock, 4)

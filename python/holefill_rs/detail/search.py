@@ -21,10 +21,13 @@ import numpy as np
 MAX_TARGETS = 6
 SCREEN_ITERATIONS = 4
 ICP_ITERATIONS = 10
-#: known points of a target patch used in the alignment, at most
+#: known points of a target patch used in the alignment, at most (every second one in the
+#: screening)
 ALIGN_POINTS = 256
-#: HKS times used to match points between patches for the first alignment
+#: HKS times used to match points between patches for the first alignment, and the
+#: source patch's points (at most) they are matched among
 MATCH_TIMES = 10
+MATCH_POINTS = 1024
 
 
 @dataclass
@@ -177,6 +180,7 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
     source_tree = cKDTree(vertices[eligible_idx])
     source_points, source_normals = vertices[eligible_idx], normals[eligible_idx]
     match_cols = np.unique(np.linspace(0, n_times - 1, min(MATCH_TIMES, n_times)).astype(int))
+    hks_match = np.ascontiguousarray(hks_unit[:, match_cols])
     matches = []
     for i, centre in enumerate(targets):
         ball = np.asarray(balls_tgt[i], dtype=np.int64)
@@ -185,7 +189,7 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
             known_ball = ball
         step = max(1, len(known_ball) // ALIGN_POINTS)
         x = vertices[known_ball[::step]]
-        x_hks = hks_unit[known_ball[::step]][:, match_cols]
+        x_hks = hks_match[known_ball[::step]]
         t_centroid, t_normal = vertices[ball].mean(0), _unit(normals[ball].sum(0))
         best = None
         for j in sorted(chosen[i]):
@@ -194,13 +198,14 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
             if len(src) < 3:
                 continue
             # start 1: Kabsch on HKS-matched points (the paper); start 2: centroids and mean normals
-            s_hks = hks_unit[src][:, match_cols]
+            sample = src[:: max(1, len(src) // MATCH_POINTS)]
+            s_hks = hks_match[sample]
             near = np.argmin((s_hks ** 2).sum(1)[None, :] - 2.0 * x_hks @ s_hks.T, axis=1)
-            starts = [kabsch(x, vertices[src[near]])]
+            starts = [kabsch(x, vertices[sample[near]])]
             rot = _rotation_between(t_normal, _unit(normals[src].sum(0)))
             starts.append((rot, vertices[src].mean(0) - rot @ t_centroid))
             for r, t in starts:
-                r, t, err = _icp(x, r, t, source_tree, source_points, source_normals, SCREEN_ITERATIONS)
+                r, t, err = _icp(x[::2], r, t, source_tree, source_points, source_normals, SCREEN_ITERATIONS)
                 if best is None or err < best[2]:
                     best = (r, t, err)
         if best is None:
