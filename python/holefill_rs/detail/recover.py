@@ -113,7 +113,10 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
     or ``"kept_smooth"`` and then ``reason``), ``hole``, ``vertices``, ``radius`` (r1),
     ``imfs`` and ``sifts`` of the EMD, ``target_centre`` (the region vertex nearest its
     centroid) and ``source_centre`` (where its winning patch maps it), ``source_centres``
-    (the same for every target patch), ``alignment_error`` (RMS over the matched patches), ``target_patches``, ``candidates`` and ``seconds`` per stage.
+    (the same for every target patch), ``alignment_error`` (RMS over the matched patches),
+    ``target_patches``, ``candidates``, ``prediction_gain`` (how much better than no detail
+    the transfer predicts the known surface around the region: at or below 0 the smooth
+    patch stays) and ``seconds`` per stage.
 
     ``eta`` weights the IMFs (eq. 13; ``(1, 1, 1)`` transfers them as found, larger values
     enhance, smaller smooth), ``radius`` overrides r1, ``imfs`` is the number of IMFs and
@@ -156,7 +159,7 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     seconds = {"hks": round(hks_seconds, 4)}
     report = {"hole": hole, "vertices": int(len(region_idx)), "status": "kept_smooth", "reason": None,
               "radius": None, "imfs": 0, "sifts": [], "target_centre": None, "source_centre": None,
-              "source_centres": [], "alignment_error": None,
+              "source_centres": [], "alignment_error": None, "prediction_gain": None,
               "target_patches": 0, "candidates": 0, "seconds": seconds}
     clock = time.perf_counter()
     r1 = float(radius) if radius is not None else patch_radius(out, faces, region_idx, unknown)
@@ -198,7 +201,13 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     new_signal = transferred_signal(n, targets, sources, weights, full_imfs, full_residue, eta)
     change = np.zeros(n)
     change[ring] = (new_signal[ring] - signal[ring]) * areas[ring]
+    gain = _prediction_gain(out, region_idx, unknown, matches, eligible, r1, full_imfs, eta)
+    report["prediction_gain"] = gain
     seconds["transfer"] = round(time.perf_counter() - clock, 4)
+    if not gain > 0:
+        report["reason"] = (f"the source's detail does not predict the known surface around the hole "
+                            f"(gain {gain:.2f}, must be > 0)")
+        return report
 
     clock = time.perf_counter()
     detailed = reconstruct(out, faces, mask, change, normals)
@@ -213,6 +222,28 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     out[region_idx] = detailed[region_idx]
     report["status"] = "recovered"
     return report
+
+
+def _prediction_gain(vertices, region_idx, unknown, matches, eligible, r1, imfs, eta) -> float:
+    """How well the transfer predicts the detail where it is known: on the known vertices
+    within ``r1 / 2`` of the region, ``1 - ||I - Î||² / ||I||²`` with ``I`` their own
+    (eta-weighted) IMFs and ``Î`` those the winning patches give them. Above 0 the source's
+    detail predicts the surface around the hole better than none — the smooth patch's
+    prediction; at or below 0 it does not, and the smooth patch stays."""
+    from scipy.spatial import cKDTree
+
+    dist, _ = cKDTree(vertices[region_idx]).query(vertices, distance_upper_bound=0.5 * r1)
+    band = np.flatnonzero(np.isfinite(dist) & ~unknown)
+    if len(band) == 0:
+        return float("nan")
+    targets, sources, weights = correspondences(vertices, band, matches, np.flatnonzero(eligible), r1)
+    zero = np.zeros(len(vertices))
+    predicted = transferred_signal(len(vertices), targets, sources, weights, imfs, zero, eta)[band]
+    weight = np.zeros(len(imfs))
+    weight[: min(len(eta), len(imfs))] = np.asarray(eta, dtype=np.float64)[: len(imfs)]
+    actual = (weight @ imfs)[band]
+    energy = float(np.sum(actual ** 2))
+    return float(1.0 - np.sum((actual - predicted) ** 2) / energy) if energy > 0 else float("nan")
 
 
 def _validation_failure(smooth, detailed, faces, mask, intersections_before: int) -> Optional[str]:
