@@ -142,6 +142,12 @@ def test_detail_recovers_a_regular_relief_from_a_true_twin():
     periods = offset[0] / np.array([2 * np.pi / bumps_u, 2 * np.pi / bumps_v])
     assert np.all(np.abs(periods - np.round(periods)) <= 0.1), periods
     assert np.round(periods).any()  # another place, not the hole itself
+    # recover_detail on a vertex mask of the new vertices does the same as on the fill report
+    mask = np.zeros(len(sv), dtype=bool)
+    mask[len(holed_v):] = True
+    (mv, _), reports = detail.recover_detail((sv, sf), mask)
+    assert len(reports) == 1 and reports[0]["hole"] is None and reports[0]["status"] == "recovered"
+    assert np.allclose(mv, dv, atol=1e-9 * np.abs(dv).max())
 
 
 def test_recover_detail_refuses_a_bad_region():
