@@ -167,7 +167,10 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     mask = np.zeros(n, dtype=bool)
     mask[region_idx] = True
     neighbours = max(MIN_NEIGHBOURS, int(round(NEIGHBOUR_SHARE * n)))
-    matches, eligible = find_similar_patches(out, normals, hks_values, mask, ~unknown, r1, neighbours)
+    held_out = _held_out_band(out, region_idx, unknown, r1)
+    fit = ~unknown
+    fit[held_out] = False  # the alignment does not see the band its prediction is checked on
+    matches, eligible = find_similar_patches(out, normals, hks_values, mask, fit, r1, neighbours)
     seconds["search"] = round(time.perf_counter() - clock, 4)
     if not matches:
         report["reason"] = "no source patch: no known surface at least 2 r1 away from the region"
@@ -201,7 +204,7 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     new_signal = transferred_signal(n, targets, sources, weights, full_imfs, full_residue, eta)
     change = np.zeros(n)
     change[ring] = (new_signal[ring] - signal[ring]) * areas[ring]
-    gain = _prediction_gain(out, region_idx, unknown, matches, eligible, r1, full_imfs, eta)
+    gain = _prediction_gain(out, held_out, matches, eligible, r1, full_imfs, eta)
     report["prediction_gain"] = gain
     seconds["transfer"] = round(time.perf_counter() - clock, 4)
     if not gain > 0:
@@ -224,16 +227,24 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     return report
 
 
-def _prediction_gain(vertices, region_idx, unknown, matches, eligible, r1, imfs, eta) -> float:
-    """How well the transfer predicts the detail where it is known: on the known vertices
-    within ``r1 / 2`` of the region, ``1 - ||I - Î||² / ||I||²`` with ``I`` their own
-    (eta-weighted) IMFs and ``Î`` those the winning patches give them. Above 0 the source's
-    detail predicts the surface around the hole better than none — the smooth patch's
-    prediction; at or below 0 it does not, and the smooth patch stays."""
+#: the known band around a region held out of the alignment, in r1
+HELD_OUT_BAND = 0.25
+
+
+def _held_out_band(vertices, region_idx, unknown, r1) -> np.ndarray:
+    """The known vertices within ``HELD_OUT_BAND * r1`` of the region."""
     from scipy.spatial import cKDTree
 
-    dist, _ = cKDTree(vertices[region_idx]).query(vertices, distance_upper_bound=0.5 * r1)
-    band = np.flatnonzero(np.isfinite(dist) & ~unknown)
+    dist, _ = cKDTree(vertices[region_idx]).query(vertices, distance_upper_bound=HELD_OUT_BAND * r1)
+    return np.flatnonzero(np.isfinite(dist) & ~unknown)
+
+
+def _prediction_gain(vertices, band, matches, eligible, r1, imfs, eta) -> float:
+    """How well the transfer predicts the detail where it is known but was not used: on the
+    known ``band`` around the region, held out of the alignment, ``1 - ||I - Î||² / ||I||²``
+    with ``I`` the band's own (eta-weighted) IMFs and ``Î`` those the winning patches give
+    it. Above 0 the source's detail predicts the surface around the hole better than none
+    — the smooth patch's prediction; at or below 0 it does not, and the smooth patch stays."""
     if len(band) == 0:
         return float("nan")
     targets, sources, weights = correspondences(vertices, band, matches, np.flatnonzero(eligible), r1)
