@@ -41,10 +41,13 @@ def capture(monkeypatch, name: str, index: int) -> list:
 
 def with_python_attributes(report: dict) -> dict:
     """The core's report as ``to_dict()`` must give it: ``attributes`` added (None without
-    attributes), in the nested cleaning report too."""
+    attributes), in the nested cleaning report too, and each hole's ``detail`` (None
+    without ``detail=True``)."""
     out = dict(report, attributes=None)
     if out.get("clean") is not None:
         out["clean"] = dict(out["clean"], attributes=None)
+    if "holes" in out and "filled" in out:
+        out["holes"] = [dict(h, detail=None) for h in out["holes"]]
     return out
 
 

@@ -4,74 +4,19 @@
 from __future__ import annotations
 
 import json
-import sys
-from dataclasses import asdict, dataclass, field, fields
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core, carry
+from .arrays import ArrayMesh, MeshLike, _is_trimesh, _trimesh, as_arrays, like  # noqa: F401 (re-exported)
 from .attributes import Attributes
 from .carry import AttributeReport
 from .errors import MeshError
-
-
-def _trimesh():
-    """The trimesh module if it has been imported, else ``None``: a ``trimesh.Trimesh`` can
-    only exist once its module is loaded, so ``import holefill_rs`` never imports trimesh."""
-    return sys.modules.get("trimesh")
-
-
-ArrayMesh = Tuple[np.ndarray, np.ndarray]
-MeshLike = Union["trimesh.Trimesh", ArrayMesh]
-
-
-def as_arrays(mesh: MeshLike) -> ArrayMesh:
-    """``(vertices float64 (n,3), faces int64 (m,3))`` C-contiguous copies-if-needed of ``mesh``.
-
-    Raises :class:`MeshError` for anything that is not a mesh of that shape.
-    """
-    trimesh = _trimesh()
-    if trimesh is not None and isinstance(mesh, trimesh.Trimesh):
-        vertices, faces = mesh.vertices, mesh.faces
-    elif isinstance(mesh, (tuple, list)) and len(mesh) == 2:
-        vertices, faces = mesh
-    else:
-        raise MeshError(f"expected a trimesh.Trimesh or a (vertices, faces) pair, got {type(mesh).__name__}")
-    try:
-        vertices = np.ascontiguousarray(vertices, dtype=np.float64)
-        faces_in = np.asarray(faces)
-    except (TypeError, ValueError) as exc:
-        raise MeshError(f"mesh arrays are not numeric: {exc}") from None
-    if faces_in.size == 0:
-        faces_in = faces_in.reshape(0, 3)
-    if vertices.size == 0:
-        vertices = vertices.reshape(0, 3)
-    if vertices.ndim != 2 or vertices.shape[1] != 3:
-        raise MeshError(f"vertices must have shape (n, 3), got {vertices.shape}")
-    if faces_in.ndim != 2 or faces_in.shape[1] != 3:
-        raise MeshError(f"faces must have shape (m, 3), got {faces_in.shape}")
-    if faces_in.dtype.kind not in "iu":
-        if faces_in.dtype.kind == "f" and np.all(np.isfinite(faces_in)) and np.all(faces_in == np.round(faces_in)):
-            faces_in = faces_in.astype(np.int64)
-        else:
-            raise MeshError(f"faces must be integer indices, got dtype {faces_in.dtype}")
-    if faces_in.dtype == np.uint64 and faces_in.size and faces_in.max() > np.iinfo(np.int64).max:
-        raise MeshError("face index out of range")
-    return vertices, np.ascontiguousarray(faces_in, dtype=np.int64)
-
-
-def like(template: MeshLike, vertices: np.ndarray, faces: np.ndarray) -> MeshLike:
-    """A mesh of the same kind as ``template`` holding ``vertices`` and ``faces``."""
-    trimesh = _trimesh()
-    if trimesh is not None and isinstance(template, trimesh.Trimesh):
-        return trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
-    return vertices, faces
-
-
-def _is_trimesh(mesh) -> bool:
-    trimesh = _trimesh()
-    return trimesh is not None and isinstance(mesh, trimesh.Trimesh)
+from .operators import harmonic_interpolation, laplacian, mass_matrix  # noqa: F401 (re-exported)
+from .reports import (  # noqa: F401 (re-exported)
+    CleanReport, FillReport, Hole, HoleFill, HoleReport, NonManifoldSummary, RepairReport,
+)
 
 
 def _trimesh_attributes(mesh: "trimesh.Trimesh") -> Attributes:
@@ -163,127 +108,6 @@ def _merged(first: AttributeReport, then: AttributeReport) -> AttributeReport:
     return AttributeReport(carried=first.carried, interpolated=then.interpolated, dropped=first.dropped + then.dropped)
 
 
-@dataclass
-class Hole:
-    """One boundary loop. ``vertices`` are the mesh's vertex ids in loop order; the loop
-    runs against the orientation of the faces beside it, so a patch that follows it is
-    oriented like the mesh. ``normal`` is the best-fit plane's normal, oriented so that
-    the loop winds counter-clockwise around it. ``planarity`` is the largest distance to
-    that plane divided by the perimeter. ``is_outer_border`` marks the longest loop of
-    its component (the border of an open surface). ``pinch_vertices`` are loop vertices
-    where the surface is pinched (other loops or parts of the surface meet there); a loop
-    traced through such a vertex twice is reported as two holes."""
-
-    vertices: np.ndarray
-    edge_count: int
-    pinch_vertices: list
-    perimeter: float
-    centroid: list
-    normal: list
-    planarity: float
-    projected_area: float
-    projection_is_simple: bool
-    ring_mean_edge_length: float
-    component: int
-    is_outer_border: bool
-    size_class: str
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary."""
-        d = asdict(self)
-        d["vertices"] = [int(v) for v in self.vertices]
-        d["pinch_vertices"] = [int(v) for v in self.pinch_vertices]
-        return d
-
-
-@dataclass
-class NonManifoldSummary:
-    """What the half-edge builder found: edges with more than two faces, edges whose two
-    faces run the same way, vertices whose faces form several fans, degenerate faces."""
-
-    nonmanifold_edges: int = 0
-    inconsistent_edges: int = 0
-    nonmanifold_vertices: int = 0
-    added_vertices: int = 0
-    degenerate_faces: int = 0
-
-    @property
-    def is_manifold(self) -> bool:
-        """True when the input was a manifold surface (with or without boundary)."""
-        return not (self.nonmanifold_edges or self.inconsistent_edges or self.nonmanifold_vertices)
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary."""
-        return asdict(self)
-
-
-@dataclass
-class HoleReport:
-    """Result of :func:`detect_holes`: the holes, in a deterministic order, and what was
-    found about non-manifold parts of the mesh."""
-
-    holes: list = field(default_factory=list)
-    nonmanifold: NonManifoldSummary = field(default_factory=NonManifoldSummary)
-    vertices: int = 0
-    faces: int = 0
-
-    def __len__(self) -> int:
-        return len(self.holes)
-
-    def __iter__(self):
-        return iter(self.holes)
-
-    def __getitem__(self, i):
-        return self.holes[i]
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary: the core's ``holes`` and ``nonmanifold`` as it returned
-        them (vertex ids as ints), with the mesh's ``vertices``, ``faces`` and ``hole_count``;
-        what ``holefill holes --json`` prints beside ``input``."""
-        return {
-            "vertices": self.vertices,
-            "faces": self.faces,
-            "hole_count": len(self.holes),
-            "holes": [h.to_dict() for h in self.holes],
-            "nonmanifold": self.nonmanifold.to_dict(),
-        }
-
-
-@dataclass
-class CleanReport:
-    """What :func:`clean` did; every count is of elements changed, removed or added, except
-    ``illegal_edges`` (edges with more than two faces), ``non_orientable_edges``,
-    ``components`` (faces joined across any shared edge) and ``manifold_components``
-    (joined only across edges with exactly two faces), which count what was found."""
-
-    input_vertices: int = 0
-    input_faces: int = 0
-    output_vertices: int = 0
-    output_faces: int = 0
-    vertices_welded: int = 0
-    degenerate_faces_removed: int = 0
-    duplicate_faces_removed: int = 0
-    illegal_edges: int = 0
-    faces_removed_for_illegal_edges: int = 0
-    faces_flipped: int = 0
-    non_orientable_edges: int = 0
-    faces_removed_non_orientable: int = 0
-    components: int = 0
-    manifold_components: int = 0
-    components_removed: int = 0
-    faces_removed_small_components: int = 0
-    nonmanifold_vertices_split: int = 0
-    vertices_added_by_split: int = 0
-    unreferenced_vertices_removed: int = 0
-    attributes: Optional[AttributeReport] = None
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary: the core's clean report field for field, with
-        ``attributes`` (what :mod:`holefill_rs.carry` did, or ``None``); the ``clean`` of
-        ``holefill clean --report``."""
-        return asdict(self)
-
-
 def detect_holes(mesh: MeshLike) -> HoleReport:
     """Every boundary loop of ``mesh`` with its measures (see :class:`Hole`).
 
@@ -335,64 +159,6 @@ FILL_METHODS = ("auto", "cdt", "split", "afm", "eafm", "minweight")
 FAIRINGS = ("auto", "triharmonic", "biharmonic", "harmonic", "implicit", "none")
 
 
-@dataclass
-class HoleFill:
-    """What happened to one hole: ``status`` is ``"filled"``, ``"left_open"`` (no method
-    filled it cleanly; ``reason`` says why) or ``"excluded"`` (by the options). ``tried``
-    lists every attempt in order as ``{"method", "attempt", "declined"}``: ``attempt`` is
-    ``"plain"`` or ``"inflated"`` (the retry under pressure), ``declined`` the reason it was
-    not used (``None`` for the one used).
-    ``refined`` and ``fairing`` say how the stitched patch was finished; ``shape_note`` says
-    why it is less refined or faired than asked (a finished patch failed validation);
-    ``crossing`` what the patch of a hole whose loop passes through the mesh may cross
-    (``fill_pierced_loops``, the default)."""
-
-    index: int
-    boundary_edges: int
-    perimeter: float
-    method: Optional[str]
-    tried: list
-    new_vertices: int
-    new_faces: int
-    seconds: float
-    status: str
-    reason: Optional[str]
-    refined: bool = False
-    fairing: str = "none"
-    shape_note: Optional[str] = None
-    crossing: Optional[str] = None
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary: the core's report of this hole, field for field."""
-        return asdict(self)
-
-
-@dataclass
-class FillReport:
-    """Result of :func:`fill_holes`: one :class:`HoleFill` per hole, the sizes before and
-    after, and the report of the non-destructive cleaning that ran first (if any)."""
-
-    holes: list
-    input_vertices: int
-    input_faces: int
-    output_vertices: int
-    output_faces: int
-    seconds: float
-    filled: int
-    left_open: int
-    excluded: int
-    clean: Optional[CleanReport] = None
-    attributes: Optional[AttributeReport] = None
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary: the core's fill report (JSON) field for field, with
-        ``attributes`` (what :mod:`holefill_rs.carry` did, or ``None``) here and in ``clean``;
-        what ``holefill fill --report`` writes beside ``input`` and ``output``."""
-        d = asdict(self)
-        d["holes"] = [h.to_dict() for h in self.holes]
-        return d
-
-
 def fill_holes(
     mesh: MeshLike,
     method: str = "auto",
@@ -408,6 +174,9 @@ def fill_holes(
     density: float = 1.0,
     fill_pierced_loops: bool = True,
     attributes: Optional[Attributes] = None,
+    detail: bool = False,
+    eta: Sequence[float] = (1.0, 1.0, 1.0),
+    detail_radius: Optional[float] = None,
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -449,6 +218,11 @@ def fill_holes(
     chart of their loop (see :mod:`holefill_rs.carry`); the report's ``attributes`` says
     what was carried, interpolated and dropped. A textured ``trimesh.Trimesh`` comes back
     with its vertices split along the texture seams again, as trimesh keeps them.
+
+    With ``detail`` the filled (refined, faired) patches then get the surface detail of the
+    most similar parts of the mesh (:func:`holefill_rs.detail.recover_detail`: EMD of the
+    mean curvature, HKS patch matching; ``eta`` weights the IMFs, ``detail_radius`` sets
+    the patch radius); each filled hole's ``detail`` reports it.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
@@ -469,6 +243,8 @@ def fill_holes(
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])
+    if detail:
+        v = _recover_detail(v, f, data, eta, detail_radius)
     if not carrying:
         data["attributes"] = None if attrs is None else AttributeReport()
         return _with_attributes(mesh, v, f, attrs), FillReport(**data)
@@ -484,63 +260,24 @@ def fill_holes(
     return _with_attributes(mesh, v, f, attrs), FillReport(**data)
 
 
+def _recover_detail(v: np.ndarray, f: np.ndarray, data: dict, eta, detail_radius) -> np.ndarray:
+    """The filled vertices with detail recovered, each filled hole's ``detail`` set."""
+    from .detail import recover_detail
+
+    (detailed, _), reports = recover_detail((v, f), FillReport(**data), eta=eta, radius=detail_radius)
+    by_hole = {r["hole"]: r for r in reports}
+    for h in data["holes"]:
+        if h.status == "filled":
+            h.detail = by_hole.get(h.index, {"status": "kept_smooth", "reason": "no new vertices to carry detail"})
+    return detailed
+
+
 def _changes_the_mesh(report: CleanReport) -> bool:
     """Whether the cleaning of ``report`` changed any vertex or face."""
     return any((report.vertices_welded, report.degenerate_faces_removed, report.duplicate_faces_removed,
                 report.faces_flipped, report.faces_removed_for_illegal_edges, report.faces_removed_non_orientable,
                 report.faces_removed_small_components, report.vertices_added_by_split,
                 report.unreferenced_vertices_removed))
-
-
-@dataclass
-class RepairReport:
-    """Result of :func:`repair`. ``faces_removed`` faces of the cleaned input were removed
-    (``faces_removed_intersecting`` that intersect another face, ``faces_removed_widening``
-    to widen a hole the engine declined or left isolated, ``faces_removed_inside`` in
-    ``pieces_removed_inside`` pieces left wholly inside another part), ``area_removed_share``
-    of its area; ``rounds`` of removal and refilling ran and ``holes_filled`` holes were
-    filled. ``left`` says what is still wrong and why (empty: closed, manifold, oriented,
-    no self-intersection); ``stages`` has the seconds per stage. ``vertex_map[i]``
-    (``face_map[j]``) is the input vertex (face) of output vertex ``i`` (face ``j``), or -1
-    for one a patch added; ``attributes`` what became of the input's attributes."""
-
-    input_vertices: int
-    input_faces: int
-    output_vertices: int
-    output_faces: int
-    intersecting_pairs: int
-    faces_removed: int
-    faces_removed_intersecting: int
-    faces_removed_widening: int
-    faces_removed_inside: int
-    pieces_removed_inside: int
-    area_removed_share: float
-    rounds: int
-    holes_filled: int
-    holes_left: int
-    intersections_left: int
-    nonmanifold_left: int
-    left: list
-    stages: dict
-    seconds: float
-    clean: CleanReport
-    vertex_map: np.ndarray
-    face_map: np.ndarray
-    attributes: Optional[AttributeReport] = None
-
-    @property
-    def is_clean(self) -> bool:
-        """Whether nothing is left: closed, manifold, oriented, free of self-intersections."""
-        return not self.left
-
-    def to_dict(self) -> dict:
-        """Plain JSON-ready dictionary: the core's repair report (JSON) field for field, with
-        ``attributes`` here and in ``clean``, without ``vertex_map`` and ``face_map``; what
-        ``holefill repair --report`` writes beside ``input`` and ``output``."""
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("vertex_map", "face_map", "clean", "attributes")}
-        d["clean"] = self.clean.to_dict()
-        d["attributes"] = None if self.attributes is None else self.attributes.to_dict()
-        return d
 
 
 def repair(
@@ -585,60 +322,3 @@ def repair(
     return _with_attributes(mesh, v, f, attrs), RepairReport(**data, vertex_map=vertex_map, face_map=face_map)
 
 
-def _scipy_sparse():
-    try:
-        import scipy.sparse
-    except ImportError:  # pragma: no cover - scipy is a dependency of the package
-        raise MeshError("holefill_rs.laplacian and mass_matrix need scipy (pip install scipy)") from None
-    return scipy.sparse
-
-
-def laplacian(mesh: MeshLike) -> "scipy.sparse.csr_matrix":
-    """The cotangent Laplacian ``L`` of ``mesh`` as an ``(n, n)`` ``scipy.sparse.csr_matrix``:
-    ``L[i, j] = (cot a_ij + cot b_ij) / 2`` for each edge, ``L[i, i] = -sum_j L[i, j]``.
-
-    Symmetric, negative semi-definite, rows summing to zero, so ``L @ f`` vanishes for a
-    linear function ``f`` on a flat mesh; with :func:`mass_matrix` ``M``,
-    ``spsolve(M, L @ V)`` (or ``(L @ V) / M.diagonal()[:, None]``) is the mean curvature
-    normal ``2 H n``, pointing to the concave side. Angles of degenerate triangles count
-    as zero cotangent (Pinkall & Polthier 1993; Meyer, Desbrun, Schröder & Barr 2002).
-    """
-    sparse = _scipy_sparse()
-    vertices, faces = as_arrays(mesh)
-    rows, cols, values = _core.laplacian_triplets(vertices, faces)
-    n = len(vertices)
-    return sparse.csr_matrix((values, (rows, cols)), shape=(n, n))
-
-
-def harmonic_interpolation(mesh: MeshLike, fixed: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """``values`` (``(n,)`` or ``(n, k)``) kept where the boolean ``fixed`` ``(n,)`` is true
-    and, at the other vertices, the harmonic extension of the fixed ones over the faces:
-    ``L u = 0`` with the cotangent Laplacian (Pinkall & Polthier 1993), its weights clamped
-    positive as the fairing clamps them, so every value is a convex combination of fixed
-    ones. One sparse Cholesky solve for all columns, over the faces around the free
-    vertices only. How fill gives colours and scalars to new vertices. Returns float64 in
-    the shape of ``values``; a free vertex without a path to a fixed one raises
-    :class:`MeshError`."""
-    vertices, faces = as_arrays(mesh)
-    fixed = np.asarray(fixed)
-    if fixed.shape != (len(vertices),) or fixed.dtype != np.bool_:
-        raise MeshError(f"fixed must be a boolean array of shape ({len(vertices)},), got {fixed.dtype} {fixed.shape}")
-    try:
-        values = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise MeshError(f"values are not numeric: {exc}") from None
-    if values.ndim not in (1, 2) or len(values) != len(vertices):
-        raise MeshError(f"values must have shape ({len(vertices)},) or ({len(vertices)}, k), got {values.shape}")
-    columns = np.ascontiguousarray(values.reshape(len(vertices), -1))
-    return _core.harmonic_interpolation(vertices, faces, np.ascontiguousarray(fixed), columns).reshape(values.shape)
-
-
-def mass_matrix(mesh: MeshLike) -> "scipy.sparse.csr_matrix":
-    """The lumped mass matrix of ``mesh``: a diagonal ``(n, n)`` ``scipy.sparse.csr_matrix``
-    holding each vertex's mixed Voronoi area (Meyer et al. 2002: Voronoi regions inside
-    non-obtuse triangles, half/quarter splits of obtuse ones). Its entries sum to the
-    surface area."""
-    sparse = _scipy_sparse()
-    vertices, faces = as_arrays(mesh)
-    areas = _core.voronoi_areas(vertices, faces)
-    return sparse.diags(areas, format="csr")
