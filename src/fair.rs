@@ -50,7 +50,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use glam::DVec3;
 
-use crate::fill::{Declined, Patch};
+use crate::patch::{Declined, Patch};
 use crate::holes::Hole;
 use crate::mesh::{HalfEdgeMesh, Mesh};
 

@@ -15,7 +15,7 @@
 
 use glam::DVec3;
 
-use crate::fill::{Declined, Patch};
+use crate::patch::{Declined, Patch};
 use crate::holes::Hole;
 use crate::mesh::topology::{WordMap, WordSet};
 use crate::mesh::HalfEdgeMesh;

@@ -44,7 +44,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::{DVec2, DVec3};
 
-use crate::fill::{Declined, Patch};
+use crate::patch::{Declined, Patch};
 use crate::geometry::{is_simple_polygon, segments_intersect};
 use crate::holes::Hole;
 use crate::mesh::HalfEdgeMesh;

@@ -5,7 +5,7 @@ use glam::{DVec2, DVec3};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
 
-use super::{Declined, HoleLoop, Patch};
+use crate::patch::{Declined, HoleLoop, Patch};
 use crate::fair::{solve_spd, LowerColumns};
 use crate::geometry::{is_simple_polygon, signed_area, Plane};
 use crate::holes::Hole;

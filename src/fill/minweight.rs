@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use super::{Declined, HoleLoop, Patch};
+use crate::patch::{Declined, HoleLoop, Patch};
 use crate::holes::Hole;
 use crate::mesh::HalfEdgeMesh;
 

@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3};
 
 use super::cdt::{planar_fill, point_budget};
 use super::minweight::min_weight_loop;
-use super::{Declined, HoleLoop, Patch};
+use crate::patch::{Declined, HoleLoop, Patch};
 use crate::geometry::{fit_plane, signed_area, Plane};
 use crate::holes::Hole;
 use crate::intersect::{segment_crosses, TriangleIndex};
