@@ -433,8 +433,14 @@ fn no_module_uses_one_that_uses_it() {
     assert!(files.len() > 10, "the sources were found");
     let uses = module_uses(&files);
     // the check sees the uses it must see
-    let fill = uses.get(&vec!["fill".to_string()]).expect("crate::fill is a module");
-    assert!(fill.contains(&vec!["holes".to_string()]), "fill uses holes: {fill:?}");
+    let by_fill: BTreeSet<&Vec<String>> = uses
+        .iter()
+        .filter(|(m, _)| m.first().is_some_and(|f| f == "fill"))
+        .flat_map(|(_, targets)| targets)
+        .collect();
+    for below in ["holes", "patch", "fair"] {
+        assert!(by_fill.contains(&vec![below.to_string()]), "fill uses {below}: {by_fill:?}");
+    }
     let found = circles(&uses);
     assert!(found.is_empty(), "module circles:\n{}", describe(&found));
 }
