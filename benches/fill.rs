@@ -5,10 +5,15 @@
 //! with the defaults (alone, and after the non-destructive cleaning, which `clean_first`
 //! does).
 
+#[path = "../tests/common/wavy.rs"]
+#[allow(dead_code)] // the benchmark uses the sheet, not its height function
+mod wavy;
+
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use holefill::{fill_holes, Fairing, FillMethod, FillOptions, Mesh};
+use wavy::wavy_sheet;
 
 /// An annulus of `n` quads around a wavy 5,000-edge loop (radius 1 with a gentle ripple in
 /// z): the hole inside is one big planar-ish loop.
@@ -27,29 +32,6 @@ fn big_loop(n: usize) -> Mesh {
         triangles.push([b, d, c]);
     }
     Mesh::new(positions, triangles).expect("valid annulus")
-}
-
-/// An open height-field sheet over the unit square, `n × n` quads (z = 0.05 sin 6x cos 5y):
-/// one loop, its outline of `4 n` edges.
-fn wavy_sheet(n: usize) -> Mesh {
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let h = 1.0 / n as f64;
-    let positions = (0..=n)
-        .flat_map(|j| {
-            (0..=n).map(move |i| {
-                let (x, y) = (i as f64 * h, j as f64 * h);
-                [x, y, 0.05 * (6.0 * x).sin() * (5.0 * y).cos()]
-            })
-        })
-        .collect();
-    let mut triangles = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles).expect("valid grid")
 }
 
 /// Appends a closed ellipsoid (centre `c`, semi-axes `r`, `n` latitude steps).

@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::wavy::{wave, wavy_sheet};
 use common::{cut_disc, euler_characteristic, manifold_version, pseudo_random, shared_model};
 use glam::DVec3;
 use holefill::fill::{cdt, fill_holes, min_weight, split, FillOptions};
@@ -770,29 +771,6 @@ fn the_outline_of_a_flat_sheet_closes_with_a_pillow_behind_it() {
     };
     let (kept, report) = fill_holes(&m, &options).unwrap();
     assert_eq!((report.excluded(), kept), (1, m));
-}
-
-/// The height of the wavy sheet of [`wavy_sheet`] over `(x, y)`.
-fn wave(x: f64, y: f64) -> f64 {
-    0.05 * (6.0 * x).sin() * (5.0 * y).cos()
-}
-
-/// An open height-field sheet over the unit square, `n × n` quads facing +z: its only loop
-/// is its outline of `4 n` edges.
-fn wavy_sheet(n: usize) -> Mesh {
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let h = 1.0 / n as f64;
-    let positions = (0..=n)
-        .flat_map(|j| (0..=n).map(move |i| [i as f64 * h, j as f64 * h, wave(i as f64 * h, j as f64 * h)]))
-        .collect();
-    let mut triangles = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    mesh(positions, triangles)
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! Helpers shared by the Rust integration tests: reading the shared models.
 #![allow(dead_code)]
 
+pub mod wavy;
+
 use std::collections::HashMap;
 use std::path::PathBuf;
 
