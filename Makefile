@@ -72,8 +72,9 @@ bench-rust:
 
 bench-all: bench bench-rust
 
+## doc: the Rust API reference (target/doc), warnings as errors
 doc:
-	cargo doc --no-deps
+	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 
 clean-build:
 	rm -rf target $(VENV) out

@@ -163,7 +163,7 @@ impl CleanOptions {
 /// What [`clean`] did; every count is of elements changed, removed or added, except
 /// `illegal_edges`, `non_orientable_edges`, `components` and `manifold_components`, which
 /// count what was found.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct CleanReport {
     /// Vertices of the input.
     pub input_vertices: usize,
@@ -208,54 +208,6 @@ pub struct CleanReport {
     pub vertices_added_by_split: usize,
     /// Vertices dropped because no face used them (step 8).
     pub unreferenced_vertices_removed: usize,
-}
-
-impl CleanReport {
-    /// Every count with its field name, in declaration order (for reports and bindings).
-    pub fn counts(&self) -> [(&'static str, usize); 19] {
-        let CleanReport {
-            input_vertices,
-            input_faces,
-            output_vertices,
-            output_faces,
-            vertices_welded,
-            degenerate_faces_removed,
-            duplicate_faces_removed,
-            illegal_edges,
-            faces_removed_for_illegal_edges,
-            faces_flipped,
-            non_orientable_edges,
-            faces_removed_non_orientable,
-            components,
-            manifold_components,
-            components_removed,
-            faces_removed_small_components,
-            nonmanifold_vertices_split,
-            vertices_added_by_split,
-            unreferenced_vertices_removed,
-        } = *self;
-        [
-            ("input_vertices", input_vertices),
-            ("input_faces", input_faces),
-            ("output_vertices", output_vertices),
-            ("output_faces", output_faces),
-            ("vertices_welded", vertices_welded),
-            ("degenerate_faces_removed", degenerate_faces_removed),
-            ("duplicate_faces_removed", duplicate_faces_removed),
-            ("illegal_edges", illegal_edges),
-            ("faces_removed_for_illegal_edges", faces_removed_for_illegal_edges),
-            ("faces_flipped", faces_flipped),
-            ("non_orientable_edges", non_orientable_edges),
-            ("faces_removed_non_orientable", faces_removed_non_orientable),
-            ("components", components),
-            ("manifold_components", manifold_components),
-            ("components_removed", components_removed),
-            ("faces_removed_small_components", faces_removed_small_components),
-            ("nonmanifold_vertices_split", nonmanifold_vertices_split),
-            ("vertices_added_by_split", vertices_added_by_split),
-            ("unreferenced_vertices_removed", unreferenced_vertices_removed),
-        ]
-    }
 }
 
 /// Whether two vertices of `positions` have the same position (what welding with

@@ -73,6 +73,13 @@ pub enum Fairing {
     Auto,
 }
 
+/// A fairing serialises as its [`Fairing::name`].
+impl serde::Serialize for Fairing {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 impl Fairing {
     /// Every fairing.
     pub const ALL: [Fairing; 6] = [

@@ -6,9 +6,13 @@ use glam::{DVec2, DVec3};
 /// that `(u, v, normal)` is right-handed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
+    /// A point of the plane.
     pub point: DVec3,
+    /// Unit normal.
     pub normal: DVec3,
+    /// First unit vector of the basis.
     pub u: DVec3,
+    /// Second unit vector of the basis, `normal × u`.
     pub v: DVec3,
 }
 

@@ -3,6 +3,8 @@
 //! the boundary loops left after cleaning).
 
 use glam::{DVec2, DVec3};
+use serde::ser::{SerializeStruct, Serializer};
+use serde::Serialize;
 
 use crate::geometry::{fit_plane, is_simple_polygon, signed_area};
 use crate::mesh::HalfEdgeMesh;
@@ -86,6 +88,35 @@ impl Hole {
     /// Number of boundary edges.
     pub fn edge_count(&self) -> usize {
         self.vertices.len()
+    }
+}
+
+/// A size class serialises as its [`SizeClass::name`].
+impl Serialize for SizeClass {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+/// The loop's measures with [`Hole::edge_count`], without the half-edges (they index the
+/// half-edge view, which the reader does not have).
+impl Serialize for Hole {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("Hole", 13)?;
+        s.serialize_field("vertices", &self.vertices)?;
+        s.serialize_field("edge_count", &self.edge_count())?;
+        s.serialize_field("pinch_vertices", &self.pinch_vertices)?;
+        s.serialize_field("perimeter", &self.perimeter)?;
+        s.serialize_field("centroid", &self.centroid)?;
+        s.serialize_field("normal", &self.normal)?;
+        s.serialize_field("planarity", &self.planarity)?;
+        s.serialize_field("projected_area", &self.projected_area)?;
+        s.serialize_field("projection_is_simple", &self.projection_is_simple)?;
+        s.serialize_field("ring_mean_edge_length", &self.ring_mean_edge_length)?;
+        s.serialize_field("component", &self.component)?;
+        s.serialize_field("is_outer_border", &self.is_outer_border)?;
+        s.serialize_field("size_class", &self.size_class)?;
+        s.end()
     }
 }
 

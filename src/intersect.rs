@@ -14,7 +14,9 @@ use rayon::prelude::*;
 /// An axis-aligned bounding box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Aabb {
+    /// Smallest coordinates.
     pub min: DVec3,
+    /// Largest coordinates.
     pub max: DVec3,
 }
 
@@ -604,7 +606,12 @@ pub enum Conflict {
     /// Two of the new triangles intersect.
     WithItself(usize, usize),
     /// A new triangle intersects a mesh face.
-    WithMesh { triangle: usize, face: u32 },
+    WithMesh {
+        /// The new triangle.
+        triangle: usize,
+        /// The mesh face.
+        face: u32,
+    },
 }
 
 /// Tests new triangles against each other and against the faces of `index` near them;

@@ -1,8 +1,27 @@
 //! holefill: hole filling and mesh repair for triangle meshes from 3D scans and CAD.
 //!
-//! The data flow is `Mesh → HalfEdgeMesh → clean → detect_holes → fill → repair → …`; each stage is
-//! one module with one public function. See `README.md` for the whole pipeline.
+//! The data flow is `read_mesh → clean → detect_holes → fill_holes (a method, refine,
+//! fair, validate, stitch per hole) → repair → write_mesh`; each stage is one module with
+//! one public function, and the types they share ([`Mesh`], [`Hole`], [`Patch`],
+//! [`Declined`]) live below them. `docs/ARCHITECTURE.md` maps the files, `docs/REPORTS.md`
+//! the reports' JSON.
+//!
+//! ```
+//! use holefill::{detect_holes, fill_holes, FillOptions, HalfEdgeMesh, Mesh, NonManifoldPolicy};
+//! // a tetrahedron with one face missing
+//! let mesh = Mesh::new(
+//!     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+//!     vec![[0, 2, 1], [0, 1, 3], [1, 2, 3]],
+//! ).unwrap();
+//! let view = HalfEdgeMesh::build(&mesh, NonManifoldPolicy::Reject).unwrap();
+//! assert_eq!(detect_holes(&view).len(), 1);
+//! let (closed, report) = fill_holes(&mesh, &FillOptions::default()).unwrap();
+//! assert_eq!(report.filled(), 1);
+//! let view = HalfEdgeMesh::build(&closed, NonManifoldPolicy::Reject).unwrap();
+//! assert!(detect_holes(&view).is_empty());
+//! ```
 
+#![warn(missing_docs)]
 // `!(x > 0.0)` is meant: it is true for NaN too, which is what the checks want
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // loops that index several arrays at once read better with the index

@@ -60,6 +60,7 @@ impl Patch {
 /// hole open and reports this reason.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Declined {
+    /// One line that says why, for the report.
     pub reason: String,
 }
 

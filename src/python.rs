@@ -6,10 +6,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArra
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyType};
 
-use crate::{
-    CleanOptions, CleanReport, Error, Fairing, FillMethod, FillOptions, HalfEdgeMesh, Hole, Mesh, NonManifoldPolicy,
-    NonManifoldReport,
-};
+use crate::{CleanOptions, Error, Fairing, FillMethod, FillOptions, HalfEdgeMesh, Hole, Mesh, NonManifoldPolicy};
 
 /// Raises `holefill_rs.errors.MeshError` with `message`.
 fn mesh_error(py: Python<'_>, message: String) -> PyErr {
@@ -72,39 +69,20 @@ fn mesh_to_arrays<'py>(py: Python<'py>, mesh: &Mesh) -> PyResult<MeshArrays<'py>
     Ok((v, f))
 }
 
+/// A report (anything `Serialize`) as a Python dict: its JSON, the schema of
+/// `docs/REPORTS.md`, read back by Python's `json`.
+fn report_dict<'py>(py: Python<'py>, report: &impl serde::Serialize) -> PyResult<Bound<'py, PyDict>> {
+    let text = serde_json::to_string(report).map_err(|e| mesh_error(py, format!("report not serialisable: {e}")))?;
+    py.import("json")?
+        .call_method1("loads", (text,))?
+        .cast_into::<PyDict>()
+        .map_err(PyErr::from)
+}
+
+/// A hole's dict, its `vertices` as an int64 array.
 fn hole_dict<'py>(py: Python<'py>, hole: &Hole) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
+    let d = report_dict(py, hole)?;
     d.set_item("vertices", PyArray1::from_iter(py, hole.vertices.iter().map(|&v| v as i64)))?;
-    d.set_item("edge_count", hole.edge_count())?;
-    d.set_item("pinch_vertices", hole.pinch_vertices.iter().map(|&v| v as i64).collect::<Vec<_>>())?;
-    d.set_item("perimeter", hole.perimeter)?;
-    d.set_item("centroid", hole.centroid.to_vec())?;
-    d.set_item("normal", hole.normal.to_vec())?;
-    d.set_item("planarity", hole.planarity)?;
-    d.set_item("projected_area", hole.projected_area)?;
-    d.set_item("projection_is_simple", hole.projection_is_simple)?;
-    d.set_item("ring_mean_edge_length", hole.ring_mean_edge_length)?;
-    d.set_item("component", hole.component)?;
-    d.set_item("is_outer_border", hole.is_outer_border)?;
-    d.set_item("size_class", hole.size_class.name())?;
-    Ok(d)
-}
-
-fn nonmanifold_dict<'py>(py: Python<'py>, r: &NonManifoldReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("nonmanifold_edges", r.nonmanifold_edges)?;
-    d.set_item("inconsistent_edges", r.inconsistent_edges)?;
-    d.set_item("nonmanifold_vertices", r.nonmanifold_vertices)?;
-    d.set_item("added_vertices", r.added_vertices)?;
-    d.set_item("degenerate_faces", r.degenerate_faces)?;
-    Ok(d)
-}
-
-fn clean_report_dict<'py>(py: Python<'py>, r: &CleanReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (k, v) in r.counts() {
-        d.set_item(k, v)?;
-    }
     Ok(d)
 }
 
@@ -132,7 +110,7 @@ fn detect_holes<'py>(
         list.append(hole_dict(py, h)?)?;
     }
     out.set_item("holes", list)?;
-    out.set_item("nonmanifold", nonmanifold_dict(py, &report)?)?;
+    out.set_item("nonmanifold", report_dict(py, &report)?)?;
     Ok(out)
 }
 
@@ -189,7 +167,7 @@ fn clean<'py>(
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let (cleaned, report) = run(py, move || crate::clean(&mesh, &opts))?;
     let (v, f) = mesh_to_arrays(py, &cleaned)?;
-    Ok((v, f, clean_report_dict(py, &report)?))
+    Ok((v, f, report_dict(py, &report)?))
 }
 
 /// The output of [`clean_maps`]: vertices, faces, report, vertex map, face map, flipped.
@@ -221,7 +199,7 @@ fn clean_maps<'py>(
     Ok((
         v,
         f,
-        clean_report_dict(py, &report)?,
+        report_dict(py, &report)?,
         PyArray1::from_iter(py, maps.vertex.iter().map(|&i| i as i64)),
         PyArray1::from_iter(py, maps.face.iter().map(|&i| i as i64)),
         PyArray1::from_vec(py, maps.flipped),

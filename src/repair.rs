@@ -23,6 +23,8 @@
 use std::time::Instant;
 
 use glam::DVec3;
+use serde::ser::{SerializeMap, Serializer};
+use serde::Serialize;
 
 use crate::clean::{clean_with_maps, CleanOptions, CleanReport};
 use crate::error::{Error, Result};
@@ -53,11 +55,15 @@ impl Default for RepairOptions {
 }
 
 /// What [`repair`] did.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct RepairReport {
+    /// Vertices of the input.
     pub input_vertices: usize,
+    /// Triangles of the input.
     pub input_faces: usize,
+    /// Vertices of the output.
     pub output_vertices: usize,
+    /// Triangles of the output.
     pub output_faces: usize,
     /// What the cleaning did (the full cleaning, [`CleanOptions::default`]).
     pub clean: CleanReport,
@@ -90,17 +96,21 @@ pub struct RepairReport {
     pub left: Vec<String>,
     /// Seconds per stage (`clean`, `fill`, `intersections`, `resolve`, `finish`), summed
     /// over the rounds, in the order first run.
+    #[serde(serialize_with = "stage_seconds")]
     pub stages: Vec<(&'static str, f64)>,
     /// Wall time of the whole call.
     pub seconds: f64,
     /// For each output vertex, the input vertex it is (an original, or a copy split off a
     /// pinch), or [`INVALID`] for a vertex that a patch added.
+    #[serde(skip)]
     pub vertex_map: Vec<u32>,
     /// For each output face, the input face it is, or [`INVALID`] for a face that a patch
     /// added.
+    #[serde(skip)]
     pub face_map: Vec<u32>,
     /// For each output face, whether the cleaning flipped it: its corners are then the
     /// input face's corners 0, 2, 1.
+    #[serde(skip)]
     pub face_flipped: Vec<bool>,
 }
 
@@ -119,34 +129,9 @@ impl RepairReport {
         }
     }
 
-    /// The report as a JSON object (without the vertex map).
+    /// The report as a JSON object, without the maps (the schema of `docs/REPORTS.md`).
     pub fn to_json(&self) -> String {
-        let clean: Vec<String> = self.clean.counts().iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
-        let stages: Vec<String> = self.stages.iter().map(|(n, s)| format!("\"{n}\":{s}")).collect();
-        let left: Vec<String> = self.left.iter().map(|l| crate::fill::json_string(l)).collect();
-        format!(
-            "{{\"input_vertices\":{},\"input_faces\":{},\"output_vertices\":{},\"output_faces\":{},\"intersecting_pairs\":{},\"faces_removed\":{},\"faces_removed_intersecting\":{},\"faces_removed_widening\":{},\"faces_removed_inside\":{},\"pieces_removed_inside\":{},\"area_removed_share\":{},\"rounds\":{},\"holes_filled\":{},\"holes_left\":{},\"intersections_left\":{},\"nonmanifold_left\":{},\"left\":[{}],\"stages\":{{{}}},\"seconds\":{},\"clean\":{{{}}}}}",
-            self.input_vertices,
-            self.input_faces,
-            self.output_vertices,
-            self.output_faces,
-            self.intersecting_pairs,
-            self.faces_removed,
-            self.faces_removed_intersecting,
-            self.faces_removed_widening,
-            self.faces_removed_inside,
-            self.pieces_removed_inside,
-            self.area_removed_share,
-            self.rounds,
-            self.holes_filled,
-            self.holes_left,
-            self.intersections_left,
-            self.nonmanifold_left,
-            left.join(","),
-            stages.join(","),
-            self.seconds,
-            clean.join(","),
-        )
+        serde_json::to_string(self).expect("a report serialises")
     }
 }
 
@@ -522,4 +507,13 @@ fn describe_what_is_left(
         ));
     }
     Ok(())
+}
+
+/// [`RepairReport::stages`] as an object: stage name → seconds, in the order first run.
+fn stage_seconds<S: Serializer>(stages: &[(&'static str, f64)], serializer: S) -> std::result::Result<S::Ok, S::Error> {
+    let mut map = serializer.serialize_map(Some(stages.len()))?;
+    for (name, seconds) in stages {
+        map.serialize_entry(name, seconds)?;
+    }
+    map.end()
 }

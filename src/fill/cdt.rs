@@ -17,7 +17,9 @@ const ANGLE_LIMIT_DEGREES: f64 = 20.0;
 /// A planar fill over a loop: new points and triangles over the numbering of [`Patch`]
 /// (loop vertices first, then `interior`).
 pub(crate) struct PlanarFill {
+    /// Positions of the new points.
     pub interior: Vec<DVec3>,
+    /// Triangles over the loop vertices and then the new points.
     pub triangles: Vec<[u32; 3]>,
 }
 

@@ -26,6 +26,5 @@ pub use engine::{fill_holes, CROSSES_OTHER_PART};
 pub use inflate::{FLAT_SHEET, SHEET};
 pub use minweight::min_weight;
 pub use pierced::LOOP_PASSES_THROUGH_MESH;
-pub(crate) use report::json_string;
 pub use report::{FillMethod, FillOptions, FillReport, HoleReport, HoleStatus, MethodAttempt};
 pub use split::split;

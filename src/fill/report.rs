@@ -2,6 +2,9 @@
 //! ([`FillMethod`]), the options ([`FillOptions`]) and the report of every hole
 //! ([`FillReport`], [`HoleReport`]).
 
+use serde::ser::{SerializeStruct, Serializer};
+use serde::Serialize;
+
 use crate::clean::CleanReport;
 use crate::fair::Fairing;
 
@@ -54,6 +57,13 @@ impl FillMethod {
     /// The method with this [`FillMethod::name`].
     pub fn from_name(name: &str) -> Option<FillMethod> {
         FillMethod::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// A method serialises as its [`FillMethod::name`].
+impl Serialize for FillMethod {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 
@@ -120,19 +130,28 @@ impl Default for FillOptions {
 pub enum HoleStatus {
     /// A patch closes it.
     Filled,
-    /// No method filled it cleanly; the reason of the last try.
-    LeftOpen { reason: String },
+    /// No method filled it cleanly.
+    LeftOpen {
+        /// The reason of the last try.
+        reason: String,
+    },
     /// The options excluded it.
-    Excluded { reason: String },
+    Excluded {
+        /// Which option, and why.
+        reason: String,
+    },
 }
 
 /// One method tried on a hole, and why it was not used (`None`: it was).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MethodAttempt {
+    /// The method.
     pub method: FillMethod,
     /// Whether this was the inflated retry of the method ([`crate::fair::inflate_patch`])
-    /// rather than its plain patch.
+    /// rather than its plain patch (serialised as `attempt`: [`MethodAttempt::kind`]).
+    #[serde(rename = "attempt", serialize_with = "attempt_kind")]
     pub inflated: bool,
+    /// Why its patch was not used; `None` for the one used.
     pub declined: Option<String>,
 }
 
@@ -148,21 +167,26 @@ impl MethodAttempt {
 }
 
 /// The report of one hole.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HoleReport {
     /// Index of the hole in [`detect_holes`](crate::detect_holes) order.
     pub index: usize,
     /// Number of edges of the loop.
     pub boundary_edges: usize,
+    /// Length of the loop.
     pub perimeter: f64,
     /// The method whose patch was stitched.
     pub method: Option<FillMethod>,
     /// Every method tried, in order.
     pub tried: Vec<MethodAttempt>,
+    /// Vertices the stitched patch adds.
     pub new_vertices: usize,
+    /// Triangles the stitched patch adds.
     pub new_faces: usize,
     /// Wall time spent on this hole (methods and validation).
     pub seconds: f64,
+    /// Serialised as the fields `status` and `reason`.
+    #[serde(flatten, serialize_with = "status_and_reason")]
     pub status: HoleStatus,
     /// Whether the stitched patch was refined.
     pub refined: bool,
@@ -179,10 +203,15 @@ pub struct HoleReport {
 /// What [`fill_holes`] did, hole by hole.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FillReport {
+    /// One report per hole, in [`detect_holes`](crate::detect_holes) order.
     pub holes: Vec<HoleReport>,
+    /// Vertices of the mesh filled.
     pub input_vertices: usize,
+    /// Triangles of the mesh filled.
     pub input_faces: usize,
+    /// Vertices of the output: the input's, then the patches'.
     pub output_vertices: usize,
+    /// Triangles of the output: the input's, then the patches'.
     pub output_faces: usize,
     /// Wall time of the whole call.
     pub seconds: f64,
@@ -214,92 +243,46 @@ impl FillReport {
             .count()
     }
 
-    /// The report as a JSON object (`holes` is a list with one object per hole).
+    /// The report as a JSON object (the schema of `docs/REPORTS.md`).
     pub fn to_json(&self) -> String {
-        let mut s = String::new();
-        s.push_str(&format!(
-            "{{\"input_vertices\":{},\"input_faces\":{},\"output_vertices\":{},\"output_faces\":{},\"seconds\":{},\"filled\":{},\"left_open\":{},\"excluded\":{},\"holes\":[",
-            self.input_vertices,
-            self.input_faces,
-            self.output_vertices,
-            self.output_faces,
-            json_number(self.seconds),
-            self.filled(),
-            self.left_open(),
-            self.excluded()
-        ));
-        for (k, h) in self.holes.iter().enumerate() {
-            if k > 0 {
-                s.push(',');
-            }
-            let (status, reason) = match &h.status {
-                HoleStatus::Filled => ("filled", None),
-                HoleStatus::LeftOpen { reason } => ("left_open", Some(reason)),
-                HoleStatus::Excluded { reason } => ("excluded", Some(reason)),
-            };
-            let tried: Vec<String> = h
-                .tried
-                .iter()
-                .map(|t| {
-                    format!(
-                        "{{\"method\":\"{}\",\"attempt\":\"{}\",\"declined\":{}}}",
-                        t.method.name(),
-                        t.kind(),
-                        t.declined.as_deref().map_or("null".to_string(), json_string)
-                    )
-                })
-                .collect();
-            s.push_str(&format!(
-                "{{\"index\":{},\"boundary_edges\":{},\"perimeter\":{},\"method\":{},\"tried\":[{}],\"new_vertices\":{},\"new_faces\":{},\"seconds\":{},\"status\":\"{}\",\"reason\":{},\"refined\":{},\"fairing\":\"{}\",\"shape_note\":{},\"crossing\":{}}}",
-                h.index,
-                h.boundary_edges,
-                json_number(h.perimeter),
-                h.method.map_or("null".to_string(), |m| format!("\"{}\"", m.name())),
-                tried.join(","),
-                h.new_vertices,
-                h.new_faces,
-                json_number(h.seconds),
-                status,
-                reason.map_or("null".to_string(), |r| json_string(r)),
-                h.refined,
-                h.fairing.name(),
-                h.shape_note.as_deref().map_or("null".to_string(), json_string),
-                h.crossing.as_deref().map_or("null".to_string(), json_string),
-            ));
-        }
-        s.push_str("],\"clean\":");
-        match &self.clean {
-            Some(c) => {
-                let fields: Vec<String> = c.counts().iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
-                s.push_str(&format!("{{{}}}", fields.join(",")));
-            }
-            None => s.push_str("null"),
-        }
-        s.push('}');
-        s
+        serde_json::to_string(self).expect("a report serialises")
     }
 }
 
-fn json_number(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        "null".to_string()
+/// The fields, then the counts of [`FillReport::filled`], [`FillReport::left_open`] and
+/// [`FillReport::excluded`].
+impl Serialize for FillReport {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("FillReport", 10)?;
+        s.serialize_field("input_vertices", &self.input_vertices)?;
+        s.serialize_field("input_faces", &self.input_faces)?;
+        s.serialize_field("output_vertices", &self.output_vertices)?;
+        s.serialize_field("output_faces", &self.output_faces)?;
+        s.serialize_field("seconds", &self.seconds)?;
+        s.serialize_field("filled", &self.filled())?;
+        s.serialize_field("left_open", &self.left_open())?;
+        s.serialize_field("excluded", &self.excluded())?;
+        s.serialize_field("holes", &self.holes)?;
+        s.serialize_field("clean", &self.clean)?;
+        s.end()
     }
 }
 
-pub(crate) fn json_string(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
+/// A [`HoleStatus`] as two fields: `status` (`"filled"`, `"left_open"`, `"excluded"`)
+/// and `reason` (`null` for a filled hole).
+fn status_and_reason<S: Serializer>(status: &HoleStatus, serializer: S) -> Result<S::Ok, S::Error> {
+    let (name, reason) = match status {
+        HoleStatus::Filled => ("filled", None),
+        HoleStatus::LeftOpen { reason } => ("left_open", Some(reason)),
+        HoleStatus::Excluded { reason } => ("excluded", Some(reason)),
+    };
+    let mut s = serializer.serialize_struct("HoleStatus", 2)?;
+    s.serialize_field("status", name)?;
+    s.serialize_field("reason", &reason)?;
+    s.end()
+}
+
+/// [`MethodAttempt::inflated`] as [`MethodAttempt::kind`].
+fn attempt_kind<S: Serializer>(inflated: &bool, serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.serialize_str(if *inflated { "inflated" } else { "plain" })
 }

@@ -3,13 +3,21 @@
 /// The stored type of an attribute value (PLY's `char` … `double`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ScalarType {
+    /// `i8` (PLY `char`).
     I8,
+    /// `u8` (PLY `uchar`).
     U8,
+    /// `i16` (PLY `short`).
     I16,
+    /// `u16` (PLY `ushort`).
     U16,
+    /// `i32` (PLY `int`).
     I32,
+    /// `u32` (PLY `uint`).
     U32,
+    /// `f32` (PLY `float`).
     F32,
+    /// `f64` (PLY `double`).
     F64,
 }
 
@@ -84,13 +92,21 @@ impl ScalarType {
 /// Values of one type, row after row.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Column {
+    /// `i8` values.
     I8(Vec<i8>),
+    /// `u8` values.
     U8(Vec<u8>),
+    /// `i16` values.
     I16(Vec<i16>),
+    /// `u16` values.
     U16(Vec<u16>),
+    /// `i32` values.
     I32(Vec<i32>),
+    /// `u32` values.
     U32(Vec<u32>),
+    /// `f32` values.
     F32(Vec<f32>),
+    /// `f64` values.
     F64(Vec<f64>),
 }
 

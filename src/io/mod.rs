@@ -42,9 +42,13 @@ use crate::mesh::Mesh;
 /// The file formats, chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
+    /// Wavefront OBJ (`.obj`).
     Obj,
+    /// Stanford PLY (`.ply`), ASCII or binary.
     Ply,
+    /// STL (`.stl`), ASCII or binary.
     Stl,
+    /// Object File Format (`.off`).
     Off,
 }
 
@@ -98,9 +102,13 @@ impl Property {
 /// corner, `-1` where a corner has none.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Attributes {
+    /// Per-vertex properties, one row per vertex.
     pub vertex: Vec<Property>,
+    /// Per-face properties, one row per triangle.
     pub face: Vec<Property>,
+    /// Texture coordinates that triangle corners refer to.
     pub texcoords: Vec<[f64; 2]>,
+    /// Per triangle, the index into `texcoords` of each corner (`-1`: none).
     pub corner_texcoords: Vec<[i64; 3]>,
 }
 
@@ -149,7 +157,9 @@ impl Attributes {
 /// A mesh read from or written to a file: geometry and attributes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshFile {
+    /// The geometry.
     pub mesh: Mesh,
+    /// What it carries besides.
     pub attributes: Attributes,
 }
 
@@ -217,6 +227,12 @@ fn os_reason(err: &std::io::Error) -> String {
 }
 
 /// Reads the mesh file at `path`; the format comes from the extension.
+///
+/// ```
+/// use holefill::read_mesh;
+/// let err = read_mesh("no-such-scan.ply").unwrap_err();
+/// assert_eq!(err.to_string(), "cannot read 'no-such-scan.ply': no such file");
+/// ```
 pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
     let path = path.as_ref();
     let info = std::fs::metadata(path).map_err(|e| file_error("read", path, os_reason(&e)))?;
@@ -249,6 +265,21 @@ pub fn write_mesh_to_bytes(file: &MeshFile, format: Format, ascii: bool) -> Resu
 /// Writes `file` to `path` atomically: the bytes go to a temporary file next to `path`,
 /// which is flushed, synced and renamed over `path`. On any error nothing is left behind
 /// and an existing file at `path` is unchanged.
+///
+/// ```
+/// use holefill::{read_mesh, write_mesh, Attributes, Mesh, MeshFile};
+/// // a closed tetrahedron, through a binary PLY file and back
+/// let mesh = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+///     vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+/// ).unwrap();
+/// let path = std::env::temp_dir().join(format!("holefill-doc-{}.ply", std::process::id()));
+/// let file = MeshFile { mesh, attributes: Attributes::default() };
+/// write_mesh(&path, &file, false).unwrap();
+/// let back = read_mesh(&path).unwrap();
+/// std::fs::remove_file(&path).unwrap();
+/// assert_eq!(back, file);
+/// ```
 pub fn write_mesh(path: impl AsRef<Path>, file: &MeshFile, ascii: bool) -> Result<()> {
     let path = path.as_ref();
     let format = Format::from_path(path).map_err(|e| file_error("write", path, e))?;

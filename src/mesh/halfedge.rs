@@ -29,7 +29,7 @@ pub enum NonManifoldPolicy {
 }
 
 /// What the builder found and did about non-manifold input.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct NonManifoldReport {
     /// Edges with more than two faces.
     pub nonmanifold_edges: usize,

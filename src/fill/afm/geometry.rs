@@ -6,9 +6,13 @@ use glam::{DVec2, DVec3};
 /// An orthonormal frame of a tangent plane: `u × v = normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentFrame {
+    /// The point the frame is at.
     pub origin: DVec3,
+    /// First unit tangent.
     pub u: DVec3,
+    /// Second unit tangent, `normal × u`.
     pub v: DVec3,
+    /// Unit normal of the plane.
     pub normal: DVec3,
 }
 

@@ -111,7 +111,12 @@ pub enum Applied {
 pub enum CornerChoice {
     /// An existing front point was taken instead of PT; `bisecting` tells whether PT
     /// bisected the nearest active pair (case 1) or not (case 3).
-    ActivePoint { point: u32, bisecting: bool },
+    ActivePoint {
+        /// The point taken (its id).
+        point: u32,
+        /// Whether PT bisected the nearest active pair.
+        bisecting: bool,
+    },
     /// The midpoint of the nearest active pair `(a, b)` (point ids) was taken.
     Midpoint(u32, u32),
     /// PT was kept.
