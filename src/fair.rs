@@ -952,7 +952,7 @@ fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
 
 /// The fairing that [`Fairing::Auto`] uses for `patch` (a patch of `hole` in `mesh`):
 /// [`Fairing::Triharmonic`] or [`Fairing::Biharmonic`], whichever predicts the mesh
-/// around the hole better. A cross-validation: the mesh within [`CHOICE_ZONE_SHARE`] of
+/// around the hole better. A cross-validation: the mesh within `CHOICE_ZONE_SHARE` of
 /// the hole's radius around the loop is taken out too, the widened hole (the patch, the
 /// loop and that zone) is faired with each energy from the rings beyond it, and the one
 /// whose surface comes closer to the zone and the loop as they are (area-weighted squared

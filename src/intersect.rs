@@ -386,7 +386,7 @@ impl Bvh {
 }
 
 /// Triangles over borrowed positions with a linear bounding-volume hierarchy over their
-/// boxes ([`FaceTree`]): the mesh faces a patch is tested against. Building it is one sort
+/// boxes (`FaceTree`): the mesh faces a patch is tested against. Building it is one sort
 /// of the faces by a Morton code and a bottom-up pass, so indexing a large mesh for a few
 /// small patches costs little more than reading it, and a query costs about the logarithm
 /// of the face count plus the faces it meets, whatever the sizes of the faces and of the

@@ -1,6 +1,6 @@
 //! The patch that closes one hole and what every stage says about it: the [`Patch`] a
 //! fill method makes and refinement and fairing reshape, the [`Declined`] reason a stage
-//! gives when it cannot, and the loop view ([`HoleLoop`]) the methods read. It sits below
+//! gives when it cannot, and the loop view (`HoleLoop`) the methods read. It sits below
 //! the stages (fill methods, refinement, fairing, validation) so that each of them uses it
 //! and none uses another to get it.
 

@@ -266,7 +266,7 @@ fn harmonic_heights(
 /// Fills `hole` by a constrained Delaunay triangulation of its loop projected on the
 /// loop's least-squares plane ([`Hole::normal`]), refined with Steiner points to triangles
 /// of about the ring's mean edge length ([`Hole::ring_mean_edge_length`]; at most
-/// [`2 n + 128`](point_budget) points), which are lifted back to 3-D by harmonic
+/// `2 n + 128` points), which are lifted back to 3-D by harmonic
 /// interpolation of the loop's heights above the plane.
 ///
 /// The planar-hole step of Liu, Burschka & Hirzinger, "Filling holes in triangular meshes

@@ -535,7 +535,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
 /// along the hole's normal (stronger near the loop), both ways, to heights of up to the loop's radius
 /// ([`crate::fair::inflate_patch`]) — and the note says how much. A hole that no patch
 /// fills cleanly stays open and its report says why; one whose loop itself passes through
-/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`]) is filled crossing only what its loop crosses
+/// a mesh face ([`LOOP_PASSES_THROUGH_MESH`](crate::fill::LOOP_PASSES_THROUGH_MESH)) is filled crossing only what its loop crosses
 /// ([`FillOptions::fill_pierced_loops`], the default), or left open at once without that
 /// option. A hole whose patch loses a conflict with a neighbouring hole's patch (they
 /// intersect, or add the same edge) is refilled with weaker fairings and, if it still

@@ -13,7 +13,7 @@ use crate::holes::Hole;
 use crate::mesh::HalfEdgeMesh;
 use crate::patch::{Declined, HoleLoop, Patch};
 
-/// Why no flat patch is tried on a loop that [`bounds_flat_sheet`] (only inflated ones).
+/// Why no flat patch is tried on a loop that `bounds_flat_sheet` (only inflated ones).
 pub const FLAT_SHEET: &str =
     "the faces beside the loop lie in its plane over the hole (it bounds a flat sheet): any flat patch would fold onto them";
 
@@ -24,7 +24,7 @@ pub(super) fn bounds_flat_sheet(lp: &HoleLoop, normal: DVec3) -> bool {
     lp.face_normals.iter().all(|n| n.dot(normal) < -0.999)
 }
 
-/// Why the inflated patches of a loop that [`bounds_sheet`] are tried before its plain ones.
+/// Why the inflated patches of a loop that `bounds_sheet` are tried before its plain ones.
 pub const SHEET: &str =
     "the faces beside the loop face away from the patch over the hole (it bounds a sheet): a plain patch would have to turn back onto them";
 

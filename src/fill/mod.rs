@@ -1,7 +1,7 @@
 //! Hole filling: one independent [`Patch`](crate::Patch) per hole, computed from a
 //! read-only mesh, then validated and stitched by [`fill_holes`].
 //!
-//! The engine (`engine.rs`) runs the methods ([`cdt`], [`split`], [`afm`], [`minweight`])
+//! The engine (`engine.rs`) runs the methods ([`cdt`](mod@cdt), [`split`](mod@split), [`afm`], [`minweight`])
 //! on every hole (`methods.rs`), shapes each patch (`shape.rs`: refinement and fairing),
 //! validates it (`validate.rs`), retries inflated patches (`inflate.rs`), fills pierced
 //! loops (`pierced.rs`) and stitches the patches in (`stitch.rs`), all over the read-only

@@ -68,7 +68,7 @@ impl Serialize for FillMethod {
 }
 
 
-/// What [`fill_holes`] fills and how.
+/// What [`fill_holes`](crate::fill_holes) fills and how.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FillOptions {
     /// The method for every hole; `Auto` chooses per hole and falls back to the others.
@@ -78,7 +78,7 @@ pub struct FillOptions {
     /// Leave holes whose diameter (largest distance between two loop vertices) exceeds
     /// this open.
     pub max_hole_diameter: Option<f64>,
-    /// Leave the outer border of each component open ([`Hole::is_outer_border`]).
+    /// Leave the outer border of each component open ([`Hole::is_outer_border`](crate::Hole::is_outer_border)).
     pub keep_borders: bool,
     /// Fill only the holes with these indices (in [`detect_holes`](crate::detect_holes) order); `None`: all.
     pub holes: Option<Vec<usize>>,
@@ -92,13 +92,13 @@ pub struct FillOptions {
     pub refine: bool,
     /// Target edge length of refinement relative to the ring's mean edge length.
     pub density: f64,
-    /// Clean the mesh first with [`CleanOptions::non_destructive`] (weld identical
+    /// Clean the mesh first with [`CleanOptions::non_destructive`](crate::CleanOptions::non_destructive) (weld identical
     /// positions along seams, drop degenerate and duplicate faces, orient), so that the
     /// seams of a file are not taken for holes; the result then starts with the cleaned
     /// mesh. The Python
     /// and command-line interfaces do this by default.
     pub clean_first: bool,
-    /// Fill the holes whose own loop passes through the mesh ([`LOOP_PASSES_THROUGH_MESH`])
+    /// Fill the holes whose own loop passes through the mesh ([`LOOP_PASSES_THROUGH_MESH`](crate::fill::LOOP_PASSES_THROUGH_MESH))
     /// too (the default). Every patch of such a hole intersects the faces its loop passes
     /// through (the input already intersects itself there), so its patches may cross the
     /// other parts (components) that the loop passes through and the faces of its own part
@@ -200,7 +200,7 @@ pub struct HoleReport {
     pub crossing: Option<String>,
 }
 
-/// What [`fill_holes`] did, hole by hole.
+/// What [`fill_holes`](crate::fill_holes) did, hole by hole.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FillReport {
     /// One report per hole, in [`detect_holes`](crate::detect_holes) order.

@@ -356,7 +356,7 @@ fn ccw_angle(normal: DVec3, from: DVec3, to: DVec3) -> f64 {
 /// corners first), walk towards `s.prev` and `s.next` while the loop stays within
 /// [`PLANE_TOLERANCE`] × the mean edge length of the plane of `(s.prev, s, s.next)`, add
 /// the edge that closes that stretch, fill the stretch as a planar hole (the constrained
-/// Delaunay fill of [`super::cdt`], refined to the ring's edge length), and go on with the
+/// Delaunay fill of [`super::cdt`](mod@super::cdt), refined to the ring's edge length), and go on with the
 /// rest of the loop, which that edge closes the other way round. A stretch whose
 /// projection is not simple, whose closing edge is already a mesh edge, passes through a
 /// mesh face or leaves an end outside the loop's interior angle there (seen along the

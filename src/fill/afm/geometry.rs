@@ -39,7 +39,7 @@ impl TangentFrame {
 /// where a point given in that plane ends up.
 ///
 /// The front rules only ever measure angles and place points in a tangent plane, so a
-/// geometry is two functions. [`SurfaceGeometry`] and [`PlanarGeometry`] are the two in use.
+/// geometry is two functions. [`SurfaceGeometry`](crate::fill::afm::SurfaceGeometry) and [`PlanarGeometry`](crate::fill::afm::PlanarGeometry) are the two in use.
 pub trait FrontGeometry {
     /// The tangent frame at a front point `origin` whose estimated unit normal is `normal`
     /// (the side the patch faces).

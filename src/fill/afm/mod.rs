@@ -36,7 +36,7 @@
 //! to the next smaller rule, then to a bridge to another front point, then to an ear
 //! ([`Applied`]). A front that gets stuck, runs away from the hole (more area than the
 //! loop can enclose, several times over) or exceeds a triangle bound derived from the
-//! hole's area is reported as [`Declined`] instead of giving a bad patch; no input hangs.
+//! hole's area is reported as [`Declined`](crate::Declined) instead of giving a bad patch; no input hangs.
 //!
 //! The files: `rules.rs` (the angle rules and what a step reports), `geometry.rs` (the
 //! tangent frames the rules measure in), `front/` (the front itself: its state and steps,

@@ -53,7 +53,7 @@ pub fn front_step_rule(theta: f64) -> FrontRule {
     }
 }
 
-/// Parameters of an [`AdvancingFront`].
+/// Parameters of an [`AdvancingFront`](crate::fill::afm::AdvancingFront).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrontOptions {
     /// Target edge length L: new points lie at this distance from the vertex they grow
@@ -82,7 +82,7 @@ pub enum Applied {
 /// What the EAFM corner rule decided for one point created by an AFM rule.
 ///
 /// The rule as implemented here. Let PT be a point an AFM rule creates at vertex C, L the
-/// edge length, r = ¼ L the merge threshold and ρ = ½ L ([`CORNER_FRACTION`]) the corner
+/// edge length, r = ¼ L the merge threshold and ρ = ½ L ([`CORNER_FRACTION`](crate::fill::afm::CORNER_FRACTION)) the corner
 /// reach; the *active points* are the vertices of C's front (points not yet surrounded by
 /// triangles, so still usable). The rule applies only where AFM would create PT as it is
 /// (no active point within r of PT) and PT lies **near a corner**, defined as: some front
@@ -123,7 +123,7 @@ pub enum CornerChoice {
     Kept,
 }
 
-/// What one [`AdvancingFront::step`] did.
+/// What one [`AdvancingFront::step`](crate::fill::afm::AdvancingFront::step) did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepReport {
     /// The point the step advanced from (C); for [`Applied::Close`] the first corner.

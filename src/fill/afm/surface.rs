@@ -101,7 +101,7 @@ impl FrontGeometry for SurfaceGeometry {
 /// area-weighted normal of its faces tilted halfway towards the hole's normal; a new
 /// point's is that of the plane it was made in, again tilted halfway towards the hole's
 /// normal, so that on a curved surface the patch flattens and closes (a small front is
-/// measured in its own plane, see [`SMALL_FRONT`]). Where a loop that does not project
+/// measured in its own plane, see [`SMALL_FRONT`](crate::fill::afm::SMALL_FRONT)). Where a loop that does not project
 /// onto the hole's plane winds backwards around it, both tilt towards the opposite normal
 /// ([`SurfaceGeometry::plane_normal_seen_from`]), so the front keeps the hole's side. The patch's triangles follow the loop
 /// order of `hole.vertices`, like the faces around the hole.
