@@ -82,11 +82,11 @@ $(DOC_STAMP): | $(DEPS_STAMP)
 	$(PY) -m pip install -q "pdoc>=14"
 	touch $@
 
-## doc: the Rust API docs (target/doc) and the Python API reference (target/doc-python) from
+## doc: the Rust API docs (target/doc, rustdoc warnings as errors) and the Python API reference (target/doc-python) from
 ## the docstrings and the `_core.pyi` stub; a warning of pdoc fails it (-W error). pdoc is given
 ## the package and every module whose package lists its names in __all__ (it hides those otherwise)
 doc: $(BUILD_STAMP) $(DOC_STAMP)
-	cargo doc --no-deps
+	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 	rm -rf $(PYDOC_DIR)
 	$(PY) -W error -m pdoc --docformat restructuredtext -o $(PYDOC_DIR) $$($(PY) -c $(PYDOC_MODULES))
 	@echo "Python API reference: $(PYDOC_DIR)/index.html"

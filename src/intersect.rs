@@ -14,7 +14,9 @@ use rayon::prelude::*;
 /// An axis-aligned bounding box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Aabb {
+    /// Smallest coordinates.
     pub min: DVec3,
+    /// Largest coordinates.
     pub max: DVec3,
 }
 
@@ -384,7 +386,7 @@ impl Bvh {
 }
 
 /// Triangles over borrowed positions with a linear bounding-volume hierarchy over their
-/// boxes ([`FaceTree`]): the mesh faces a patch is tested against. Building it is one sort
+/// boxes (`FaceTree`): the mesh faces a patch is tested against. Building it is one sort
 /// of the faces by a Morton code and a bottom-up pass, so indexing a large mesh for a few
 /// small patches costs little more than reading it, and a query costs about the logarithm
 /// of the face count plus the faces it meets, whatever the sizes of the faces and of the
@@ -604,7 +606,12 @@ pub enum Conflict {
     /// Two of the new triangles intersect.
     WithItself(usize, usize),
     /// A new triangle intersects a mesh face.
-    WithMesh { triangle: usize, face: u32 },
+    WithMesh {
+        /// The new triangle.
+        triangle: usize,
+        /// The mesh face.
+        face: u32,
+    },
 }
 
 /// Tests new triangles against each other and against the faces of `index` near them;

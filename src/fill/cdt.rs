@@ -5,7 +5,7 @@ use glam::{DVec2, DVec3};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
 
-use super::{Declined, HoleLoop, Patch};
+use crate::patch::{Declined, HoleLoop, Patch};
 use crate::fair::{solve_spd, LowerColumns};
 use crate::geometry::{is_simple_polygon, signed_area, Plane};
 use crate::holes::Hole;
@@ -17,7 +17,9 @@ const ANGLE_LIMIT_DEGREES: f64 = 20.0;
 /// A planar fill over a loop: new points and triangles over the numbering of [`Patch`]
 /// (loop vertices first, then `interior`).
 pub(crate) struct PlanarFill {
+    /// Positions of the new points.
     pub interior: Vec<DVec3>,
+    /// Triangles over the loop vertices and then the new points.
     pub triangles: Vec<[u32; 3]>,
 }
 
@@ -264,7 +266,7 @@ fn harmonic_heights(
 /// Fills `hole` by a constrained Delaunay triangulation of its loop projected on the
 /// loop's least-squares plane ([`Hole::normal`]), refined with Steiner points to triangles
 /// of about the ring's mean edge length ([`Hole::ring_mean_edge_length`]; at most
-/// [`2 n + 128`](point_budget) points), which are lifted back to 3-D by harmonic
+/// `2 n + 128` points), which are lifted back to 3-D by harmonic
 /// interpolation of the loop's heights above the plane.
 ///
 /// The planar-hole step of Liu, Burschka & Hirzinger, "Filling holes in triangular meshes
