@@ -13,7 +13,7 @@ BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" 
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml pyproject.toml
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi')
 
-.PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build
+.PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build fuzz soak
 
 ## demo: build the wheel in a virtual environment and repair the generated demo mesh into out/
 demo: $(BUILD_STAMP)
@@ -42,7 +42,7 @@ $(PY):
 
 $(DEPS_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "maturin>=1.5,<2" "numpy>=1.22" "trimesh>=4.0" "pytest>=7" "scipy>=1.9" "matplotlib>=3.5" \
+	$(PY) -m pip install -q "maturin>=1.5,<2" "numpy>=1.22" "trimesh>=4.0" "pytest>=7" "hypothesis>=6" "scipy>=1.9" "matplotlib>=3.5" \
 		"scikit-image>=0.19" "dask[distributed]>=2023.1"
 	touch $@
 
@@ -71,6 +71,18 @@ bench-rust:
 	cargo bench
 
 bench-all: bench bench-rust
+
+## fuzz: mutation fuzzing of the four readers and of fill/clean/repair on arbitrary arrays,
+## FUZZ_SECONDS per target (make test runs the same targets for 8 s each); crashes go to
+## target/fuzz-crashes/
+FUZZ_SECONDS ?= 300
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) cargo test --release --test fuzz -q -- --nocapture
+
+## soak: SOAK_COUNT hostile generated meshes through fill, clean and repair, every output checked
+SOAK_COUNT ?= 10000
+soak: $(BUILD_STAMP)
+	$(VENV)/bin/holefill soak $(SOAK_COUNT) --seed 1
 
 doc:
 	cargo doc --no-deps

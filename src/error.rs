@@ -12,7 +12,7 @@ pub enum Error {
     NonFiniteVertex { vertex: usize, x: f64, y: f64, z: f64 },
     /// A triangle refers to a vertex that does not exist.
     #[error("face {face} refers to vertex {index}, but the mesh has only {vertices} vertices")]
-    IndexOutOfRange { face: usize, index: u64, vertices: usize },
+    IndexOutOfRange { face: usize, index: i64, vertices: usize },
     /// More vertices than a `u32` index can address.
     #[error("mesh has {vertices} vertices; at most {max} are supported")]
     TooManyVertices { vertices: usize, max: usize },
@@ -31,6 +31,12 @@ pub enum Error {
     /// Bytes that are not a valid mesh file of their format (the reason alone).
     #[error("{0}")]
     Parse(String),
+    /// The caller cancelled the work ([`crate::cancel`]; Ctrl-C in Python).
+    #[error("interrupted")]
+    Cancelled,
+    /// The input would need more memory than the limit allows (`--max-memory`).
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 /// `Result` with [`Error`].

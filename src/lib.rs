@@ -9,6 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod attributes;
+pub mod cancel;
 pub mod clean;
 pub mod error;
 pub mod fair;
@@ -17,6 +18,7 @@ pub mod geometry;
 pub mod holes;
 pub mod intersect;
 pub mod io;
+pub mod limits;
 pub mod mesh;
 pub mod refine;
 pub mod repair;

@@ -3,6 +3,7 @@ sequential calls."""
 
 from __future__ import annotations
 
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -30,6 +31,32 @@ def test_fill_holes_from_four_threads_equals_sequential():
         (v0, f0), report0 = sequential[i % 4]
         assert np.array_equal(v, v0) and np.array_equal(f, f0), i
         assert report.filled == report0.filled and report.filled >= 1, i
+
+
+def eight_different_meshes():
+    """Eight meshes, each with its own holes: grids of several sizes and shapes of hole."""
+    return [
+        grid(8 + 2 * k, removed={(i, j) for i in range(2, 3 + k % 4) for j in range(2, 2 + (k + 1) % 3 + 1)} | {(6 + k, 6)})
+        for k in range(8)
+    ]
+
+
+def test_fill_holes_from_eight_threads_at_once_equals_sequential():
+    meshes = eight_different_meshes()
+    sequential = [hf.fill_holes(m) for m in meshes]
+    # all eight calls start together (the barrier) and run at the same time
+    start = threading.Barrier(8)
+
+    def fill(m):
+        start.wait(timeout=60)
+        return hf.fill_holes(m)
+
+    with ThreadPoolExecutor(max_workers=8) as pool:
+        parallel = list(pool.map(fill, meshes))
+    assert len({len(f) for (_, f), _ in sequential}) > 1, "the meshes must differ"
+    for i, (((v, f), report), ((v0, f0), report0)) in enumerate(zip(parallel, sequential)):
+        assert np.array_equal(v, v0) and np.array_equal(f, f0), i
+        assert report.filled == report0.filled and report.filled >= 2, i
 
 
 def test_io_and_clean_from_threads_equal_sequential(tmp_path):

@@ -338,6 +338,16 @@ _positive_int = _positive(int, "a positive integer")
 _positive_float = _positive(float, "a positive number")
 
 
+def _size(text: str) -> str:
+    """An argparse type: a memory size as ``HOLEFILL_MAX_MEMORY`` takes it (``512M``, ``4G``)."""
+    import re
+
+    if not re.fullmatch(r"\s*(\d+(\.\d*)?|\.\d+)\s*([KMGT]i?B?)?\s*", text, flags=re.IGNORECASE) or not float(
+            re.match(r"\s*([\d.]+)", text).group(1)) > 0:
+        raise argparse.ArgumentTypeError(f"expected a size such as 512M or 4G, got '{text}'")
+    return text.strip()
+
+
 def cmd_demo(args, console: Console) -> int:
     """``holefill demo [OUTDIR]``: the README's demo on a generated mesh."""
     from . import demo
@@ -440,6 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("-q", "--quiet", action="store_true", help="print only results and errors")
     common.add_argument("-v", "--verbose", action="store_true", help="print timings of each stage")
+    common.add_argument("--max-memory", type=_size, metavar="SIZE",
+                        help="refuse input files that would need more memory than SIZE (e.g. 4G; default: the "
+                             "machine's physical memory)")
 
     parser = argparse.ArgumentParser(
         prog="holefill",
@@ -590,7 +603,25 @@ def build_parser() -> argparse.ArgumentParser:
                                    "write the meshes, a JSON report and a before/after picture.")
     p.add_argument("outdir", nargs="?", default="out", metavar="OUTDIR", help="output folder (default: out)")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("soak", parents=[common], help="run hostile generated meshes through fill, clean and repair",
+                       description="Generate N hostile meshes from a seed (holes, slivers, near-duplicates, extreme "
+                                   "scales, degenerate and non-manifold parts, one face, a million faces), run each "
+                                   "through fill, clean and repair and check the invariants of every output; exit "
+                                   "status 1 when one fails.")
+    p.add_argument("count", type=_positive_int, metavar="N", help="number of meshes")
+    p.add_argument("--seed", type=int, default=0, help="seed of the generator (default 0)")
+    p.add_argument("--start", type=int, default=0, metavar="K", help="number of the first mesh (default 0)")
+    p.add_argument("--log", metavar="FILE", help="append one JSON line per failure and progress lines to FILE")
+    p.set_defaults(func=cmd_soak)
     return parser
+
+
+def cmd_soak(args, console: Console) -> int:
+    from . import soak
+
+    argv = [str(args.count), "--seed", str(args.seed), "--start", str(args.start)]
+    return soak.main(argv + (["--log", args.log] if args.log else []))
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -598,6 +629,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = Console(quiet=args.quiet, verbose=args.verbose)
+    if args.max_memory:
+        # the readers take the limit from the environment; batch workers inherit it
+        os.environ["HOLEFILL_MAX_MEMORY"] = args.max_memory
     try:
         return args.func(args, console)
     except MeshError as exc:

@@ -2040,18 +2040,27 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     // the threads evenly loaded); results go back to hole order
     let mut order: Vec<usize> = (0..holes.len()).collect();
     order.sort_by(|&a, &b| expected_work(&holes[b]).total_cmp(&expected_work(&holes[a])));
+    // a cancelled fill stops between holes (crate::cancel)
+    let cancel = crate::cancel::current().unwrap_or_default();
     let mut results: Vec<(usize, (HoleReport, Option<Patch>))> = order
         .into_iter()
         .par_bridge()
-        .map(|k| (k, fill_one(&ctx, options, k, &holes[k])))
-        .collect();
+        .map(|k| {
+            if cancel.is_cancelled() {
+                return Err(Error::Cancelled);
+            }
+            Ok((k, fill_one(&ctx, options, k, &holes[k])))
+        })
+        .collect::<Result<_>>()?;
     results.sort_unstable_by_key(|r| r.0);
     let (mut reports, mut patches): (Vec<HoleReport>, Vec<Option<Patch>>) =
         results.into_iter().map(|r| r.1).unzip();
     let conflicted =
         resolve_cross_conflicts(&ctx, &mut patches, &mut reports, &vec![0; holes.len()]);
+    crate::cancel::check()?;
     refill_conflicts(&ctx, options, &holes, &mut patches, &mut reports, conflicted);
     drop(ctx);
+    crate::cancel::check()?;
     // stitch: originals keep their indices and order
     let mut out = mesh.clone();
     stitch(&mut out, patches.iter().flatten());

@@ -216,7 +216,8 @@ fn os_reason(err: &std::io::Error) -> String {
     }
 }
 
-/// Reads the mesh file at `path`; the format comes from the extension.
+/// Reads the mesh file at `path`; the format comes from the extension. A file that would
+/// need more memory than [`crate::limits::max_memory`] is refused before it is read in full.
 pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
     let path = path.as_ref();
     let info = std::fs::metadata(path).map_err(|e| file_error("read", path, os_reason(&e)))?;
@@ -227,7 +228,11 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
         return Err(file_error("read", path, "is not a regular file"));
     }
     let format = Format::from_path(path).map_err(|e| file_error("read", path, e))?;
+    let limit = crate::limits::max_memory()?;
+    crate::limits::check_file_size(info.len(), limit).map_err(|e| file_error("read", path, e))?;
     let data = std::fs::read(path).map_err(|e| file_error("read", path, os_reason(&e)))?;
+    let (vertices, faces) = crate::limits::announced_counts(&data, format);
+    crate::limits::check_counts(vertices, faces, data.len() as u64, limit).map_err(|e| file_error("read", path, e))?;
     read_mesh_from_bytes(&data, format).map_err(|e| file_error("read", path, e))
 }
 
@@ -238,6 +243,16 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
 pub fn write_mesh_to_bytes(file: &MeshFile, format: Format, ascii: bool) -> Result<Vec<u8>> {
     file.mesh.validate()?;
     file.attributes.check(file.mesh.positions.len(), file.mesh.triangles.len())?;
+    if format == Format::Stl && !ascii {
+        // binary STL stores float32: a larger coordinate would be written as infinity
+        let beyond = file.mesh.positions.iter().enumerate().find(|(_, p)| p.iter().any(|c| c.abs() > f32::MAX as f64));
+        if let Some((i, p)) = beyond {
+            return fail(format!(
+                "vertex {i} ({:?}, {:?}, {:?}) is beyond the float32 range of binary STL; write PLY, OBJ or ASCII STL",
+                p[0], p[1], p[2]
+            ));
+        }
+    }
     Ok(match format {
         Format::Obj => obj::write(file),
         Format::Ply => ply::write(file, ascii),

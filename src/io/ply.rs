@@ -271,6 +271,10 @@ struct ElementValues {
 fn read_element<B: Body>(body: &mut B, element: &ElementDef, sinks: &[Sink], encoding: Encoding) -> Result<ElementValues> {
     let n = element.count;
     let truncated = |got: u64| Error::Parse(format!("file is truncated (expected {n} {}, got {got})", plural(&element.name)));
+    if element.props.is_empty() {
+        // records without properties hold nothing (reading 2^64 of them would never end)
+        return Ok(ElementValues::default());
+    }
     // records of fixed size: the count must fit the bytes left, before anything is allocated
     let min_record: usize = element
         .props

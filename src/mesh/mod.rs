@@ -46,7 +46,7 @@ impl Mesh {
             let mut out = [0u32; 3];
             for k in 0..3 {
                 if t[k] < 0 || t[k] as u64 >= n as u64 {
-                    return Err(Error::IndexOutOfRange { face, index: t[k] as u64, vertices: n });
+                    return Err(Error::IndexOutOfRange { face, index: t[k], vertices: n });
                 }
                 out[k] = t[k] as u32;
             }
@@ -71,7 +71,7 @@ impl Mesh {
         }
         for (face, t) in self.triangles.iter().enumerate() {
             if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
-                return Err(Error::IndexOutOfRange { face, index: index as u64, vertices: n });
+                return Err(Error::IndexOutOfRange { face, index: index as i64, vertices: n });
             }
         }
         Ok(())

@@ -1,0 +1,197 @@
+//! The memory guard of the readers: a file whose size or whose header's record counts need
+//! more memory than the limit is refused with one line before anything is allocated for it.
+//!
+//! The limit is `HOLEFILL_MAX_MEMORY` (bytes, or with a `K`, `M`, `G` or `T` suffix; the
+//! command line's `--max-memory` sets it) or, when unset, the machine's physical memory.
+//! The estimate is the file's bytes plus [`BYTES_PER_VERTEX`] per vertex and
+//! [`BYTES_PER_FACE`] per face, the peak of reading and filling a mesh.
+//!
+//! ```
+//! use holefill::limits::{check_counts, parse_size};
+//! assert_eq!(parse_size("2G").unwrap(), 2 << 30);
+//! assert!(check_counts(1_000_000_000_000, 0, 0, 1 << 30).is_err());
+//! assert!(check_counts(1000, 2000, 50_000, 1 << 30).is_ok());
+//! ```
+
+use crate::error::{Error, Result};
+use crate::io::Format;
+
+/// Peak bytes per vertex of reading and filling a mesh (positions, the half-edge view, the
+/// face index, patches); measured on a 1-million-face grid (docs/HARDENING.md).
+pub const BYTES_PER_VERTEX: u64 = 160;
+/// Peak bytes per face, as [`BYTES_PER_VERTEX`].
+pub const BYTES_PER_FACE: u64 = 160;
+
+/// The most boundary edges of a hole that the fill takes on; a larger one is left open
+/// with [`largest_hole_reason`]. The work grows faster than the loop (an annulus's inner
+/// loop of 10,000 edges fills in 3.4 s, one of 20,000 in 22 s, one of 100,000 did not
+/// finish in 300 s on the loaded 2-core test machine), so the limit keeps every fill
+/// bounded (docs/HARDENING.md).
+pub const LARGEST_HOLE_EDGES: usize = 20_000;
+
+/// Why a hole of `edges` boundary edges above [`LARGEST_HOLE_EDGES`] is left open.
+pub fn largest_hole_reason(edges: usize) -> String {
+    format!(
+        "{edges} boundary edges exceed the {LARGEST_HOLE_EDGES} that a fill takes on (the work grows faster than \
+         the loop); fill it in parts or with another tool"
+    )
+}
+
+/// Bytes of a size written as `123`, `512K`, `1.5G`, `2T` (powers of 1024).
+pub fn parse_size(text: &str) -> Result<u64> {
+    let t = text.trim();
+    let (number, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {
+        Some((i, _)) => (&t[..i], t[i..].to_ascii_uppercase()),
+        None => (t, String::new()),
+    };
+    let shift = match unit.trim_end_matches(['B', 'I']) {
+        "" => 0,
+        "K" => 10,
+        "M" => 20,
+        "G" => 30,
+        "T" => 40,
+        _ => return Err(invalid(text)),
+    };
+    let value: f64 = number.trim().parse().map_err(|_| invalid(text))?;
+    if !(value > 0.0) || !value.is_finite() || value * (1u64 << shift) as f64 >= u64::MAX as f64 {
+        return Err(invalid(text));
+    }
+    Ok((value * (1u64 << shift) as f64) as u64)
+}
+
+fn invalid(text: &str) -> Error {
+    Error::InvalidOption {
+        name: "max_memory",
+        reason: format!("'{text}' is not a size (a positive number of bytes, optionally with K, M, G or T)"),
+    }
+}
+
+/// The limit in bytes: `HOLEFILL_MAX_MEMORY`, else the physical memory (16 GiB where it
+/// cannot be read).
+pub fn max_memory() -> Result<u64> {
+    match std::env::var("HOLEFILL_MAX_MEMORY") {
+        Ok(text) if !text.trim().is_empty() => parse_size(&text),
+        _ => Ok(physical_memory().unwrap_or(16 << 30)),
+    }
+}
+
+fn physical_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// A size for messages: `1.5 GiB`.
+fn shown(bytes: f64) -> String {
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut value = bytes;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < units.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{value:.0} {}", units[0])
+    } else {
+        format!("{value:.1} {}", units[unit])
+    }
+}
+
+/// Refuses a file of `file_bytes` whose header announces `vertices` and `faces` when the
+/// estimate of the memory they need exceeds `max_memory`.
+pub fn check_counts(vertices: u64, faces: u64, file_bytes: u64, max_memory: u64) -> Result<()> {
+    let needed = file_bytes as f64 + vertices as f64 * BYTES_PER_VERTEX as f64 + faces as f64 * BYTES_PER_FACE as f64;
+    if needed > max_memory as f64 {
+        return Err(Error::TooLarge(format!(
+            "{vertices} vertices and {faces} faces would need about {}, above the memory limit of {} \
+             (--max-memory or HOLEFILL_MAX_MEMORY)",
+            shown(needed),
+            shown(max_memory as f64)
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses a file larger than `max_memory` before it is read.
+pub fn check_file_size(file_bytes: u64, max_memory: u64) -> Result<()> {
+    if file_bytes > max_memory {
+        return Err(Error::TooLarge(format!(
+            "the file's {} exceed the memory limit of {} (--max-memory or HOLEFILL_MAX_MEMORY)",
+            shown(file_bytes as f64),
+            shown(max_memory as f64)
+        )));
+    }
+    Ok(())
+}
+
+/// The vertex and face counts that `data` announces: the header's (PLY, OFF), the
+/// record count (binary STL; ASCII STL: its `facet`s), the `v` and `f` lines (OBJ).
+/// Unreadable headers give `(0, 0)` (the reader then says what is wrong).
+pub fn announced_counts(data: &[u8], format: Format) -> (u64, u64) {
+    match format {
+        Format::Ply => ply_counts(data),
+        Format::Off => off_counts(data),
+        Format::Stl => stl_counts(data),
+        Format::Obj => obj_counts(data),
+    }
+}
+
+fn ply_counts(data: &[u8]) -> (u64, u64) {
+    let end = find(data, b"end_header").unwrap_or(data.len().min(1 << 16));
+    let header = String::from_utf8_lossy(&data[..end]);
+    let (mut vertices, mut faces) = (0u64, 0u64);
+    for line in header.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if let ["element", name, count] = words[..] {
+            let n: u64 = count.parse().unwrap_or(0);
+            match name {
+                "vertex" => vertices = vertices.saturating_add(n),
+                "face" | "tristrips" => faces = faces.saturating_add(n),
+                _ => {}
+            }
+        }
+    }
+    (vertices, faces)
+}
+
+fn off_counts(data: &[u8]) -> (u64, u64) {
+    let head = String::from_utf8_lossy(&data[..data.len().min(1 << 12)]);
+    let mut numbers = head
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or(""))
+        .flat_map(|l| l.split_whitespace())
+        .skip_while(|w| w.chars().any(|c| c.is_ascii_alphabetic()))
+        .map(|w| w.parse::<u64>().unwrap_or(0));
+    (numbers.next().unwrap_or(0), numbers.next().unwrap_or(0))
+}
+
+fn stl_counts(data: &[u8]) -> (u64, u64) {
+    let ascii = data.trim_ascii_start().starts_with(b"solid") && find(data, b"facet").is_some();
+    let faces = if !ascii && data.len() >= 84 {
+        u32::from_le_bytes([data[80], data[81], data[82], data[83]]) as u64
+    } else {
+        count(data, b"endfacet")
+    };
+    (faces.saturating_mul(3), faces)
+}
+
+fn obj_counts(data: &[u8]) -> (u64, u64) {
+    let (mut vertices, mut faces) = (0u64, 0u64);
+    for line in data.split(|&b| b == b'\n') {
+        match line.trim_ascii_start() {
+            [b'v', b' ' | b'\t', ..] => vertices += 1,
+            [b'f', b' ' | b'\t', ..] => faces += 1,
+            _ => {}
+        }
+    }
+    (vertices, faces)
+}
+
+fn find(data: &[u8], needle: &[u8]) -> Option<usize> {
+    data.windows(needle.len()).position(|w| w == needle)
+}
+
+fn count(data: &[u8], needle: &[u8]) -> u64 {
+    data.windows(needle.len()).filter(|w| *w == needle).count() as u64
+}

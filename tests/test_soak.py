@@ -1,0 +1,57 @@
+"""A 200-mesh slice of the soak (python -m holefill_rs.soak): hostile generated meshes
+through fill, clean and repair with the invariants checked on every output."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from holefill_rs import soak
+from conftest import run_cli
+
+
+# kinds on which the fill is known to break an invariant (docs/HARDENING.md, "Found and not
+# yet fixed"): loops through split pinch vertices whose closing edge is an interior edge
+# between the original vertices; the patch then adds a third face on that edge
+KNOWN_FILL_FAILURES = {"near_duplicates", "nonmanifold_fans", "zero_area_faces"}
+
+
+@pytest.fixture(scope="module")
+def slice_summary():
+    return soak.soak(200, seed=2026)
+
+
+def test_a_slice_of_the_soak_covers_every_kind(slice_summary):
+    assert set(slice_summary["kinds"]) == {name for name, _ in soak.KINDS}
+
+
+def test_clean_and_repair_keep_every_invariant_on_the_slice(slice_summary):
+    failures = [f for f in slice_summary["failures"] if f["stage"] != "fill"]
+    assert failures == [], failures[:5]
+
+
+def test_fill_keeps_every_invariant_on_the_other_kinds(slice_summary):
+    failures = [f for f in slice_summary["failures"] if f["stage"] == "fill" and f["kind"] not in KNOWN_FILL_FAILURES]
+    assert failures == [], failures[:5]
+
+
+@pytest.mark.xfail(strict=True, reason="known fill bug on loops through split pinch vertices (docs/HARDENING.md)")
+def test_fill_keeps_every_invariant_on_the_slice(slice_summary):
+    failures = [f for f in slice_summary["failures"] if f["stage"] == "fill"]
+    assert failures == [], failures[:5]
+
+
+def test_the_generator_is_reproducible_and_hostile():
+    kind, (v, f) = soak.hostile_mesh(7, 3)
+    kind2, (v2, f2) = soak.hostile_mesh(7, 3)
+    assert kind == kind2 and np.array_equal(v, v2) and np.array_equal(f, f2)
+    _, (v, _) = soak.hostile_mesh(0, soak.KINDS.index(("huge_scale", soak.huge_scale)))
+    assert np.abs(v).max() > 1e8
+    kind, (v, f) = soak.hostile_mesh(0, soak.MILLION_EVERY - 1)
+    assert kind == "million_faces" and len(f) > 990_000
+
+
+def test_the_command_runs_a_few(tmp_path):
+    done = run_cli("soak", "12", "--seed", "5", "--log", tmp_path / "soak.log")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "12 meshes" in done.stdout and "0 failure(s)" in done.stdout
