@@ -1267,6 +1267,12 @@ fn fill_one(
         report.seconds = started.elapsed().as_secs_f64();
         return (report, None);
     }
+    if hole.edge_count() > crate::limits::LARGEST_HOLE_EDGES {
+        report.status = HoleStatus::LeftOpen {
+            reason: crate::limits::largest_hole_reason(hole.edge_count()),
+        };
+        return (report, None);
+    }
     if let Some(pierced) = ctx.pierced.get(&hole.half_edges[0]) {
         if !options.fill_pierced_loops {
             report.status = HoleStatus::LeftOpen {
