@@ -619,8 +619,11 @@ impl<'a> Context<'a> {
         } else {
             Vec::new()
         };
+        // a cancelled fill skips the rest (fill_impl then stops: crate::cancel)
+        let cancel = crate::cancel::current().unwrap_or_default();
         let pierced = holes
             .par_iter()
+            .filter(|_| !cancel.is_cancelled())
             .filter_map(|h| {
                 pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
                     .map(|p| (h.half_edges[0], p))
@@ -2042,6 +2045,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
         he, holes, index, ..
     } = view;
     let ctx = Context::new(mesh, &he, &holes, index, options);
+    crate::cancel::check()?;
     // the largest holes first, each taken by the next free thread (longest first keeps
     // the threads evenly loaded); results go back to hole order
     let mut order: Vec<usize> = (0..holes.len()).collect();
