@@ -1,10 +1,11 @@
 //! The memory guard of the readers: a file whose size or whose header's record counts need
-//! more memory than the limit is refused with one line before anything is allocated for it.
+//! more memory than the limit is refused with one line before it is read in full (counts
+//! that the file cannot even hold are the reader's to refuse, as truncated).
 //!
 //! The limit is `HOLEFILL_MAX_MEMORY` (bytes, or with a `K`, `M`, `G` or `T` suffix; the
 //! command line's `--max-memory` sets it) or, when unset, the machine's physical memory.
 //! The estimate is the file's bytes plus [`BYTES_PER_VERTEX`] per vertex and
-//! [`BYTES_PER_FACE`] per face, the peak of reading and filling a mesh.
+//! [`BYTES_PER_FACE`] per face, an estimate of what reading and filling a mesh take.
 //!
 //! ```
 //! use holefill::limits::{check_counts, parse_size};
@@ -16,8 +17,8 @@
 use crate::error::{Error, Result};
 use crate::io::Format;
 
-/// Peak bytes per vertex of reading and filling a mesh (positions, the half-edge view, the
-/// face index, patches); measured on a 1-million-face grid (docs/HARDENING.md).
+/// Bytes per vertex that reading and filling a mesh take at least (positions, the half-edge
+/// view, the face index, patches): an estimate, not a measured peak (docs/HARDENING.md).
 pub const BYTES_PER_VERTEX: u64 = 160;
 /// Peak bytes per face, as [`BYTES_PER_VERTEX`].
 pub const BYTES_PER_FACE: u64 = 160;

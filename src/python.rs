@@ -40,43 +40,35 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// Runs `work` without the GIL on a worker thread and turns both errors and panics into
 /// `MeshError`. The calling thread waits for it and checks for signals every 50 ms: on
 /// Ctrl-C it raises the work's [`Cancel`](crate::cancel::Cancel) flag (the fill stops at its
-/// next check), waits for it to stop and raises `KeyboardInterrupt`.
-fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Error> + Send) -> PyResult<T> {
+/// next check), gives it a second to stop and raises `KeyboardInterrupt` (a stage that is
+/// not between checks by then finishes on its own and its result is dropped).
+fn run<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> Result<T, Error> + Send + 'static) -> PyResult<T> {
+    use std::sync::mpsc::RecvTimeoutError;
+    use std::time::Duration;
     let flag = crate::cancel::Cancel::new();
     let (done, outcome) = std::sync::mpsc::sync_channel(1);
-    let waited: PyResult<std::thread::Result<Result<T, Error>>> = py.detach(move || {
-        std::thread::scope(|scope| {
-            let worker = flag.clone();
-            let spawned = std::thread::Builder::new()
-                .name("holefill".into())
-                .stack_size(64 << 20)
-                .spawn_scoped(scope, move || {
-                    let result = worker.run(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
-                    let _ = done.send(result);
-                });
-            if let Err(e) = spawned {
-                return Err(pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a worker thread: {e}")));
-            }
-            let mut interrupted = None;
-            loop {
-                match outcome.recv_timeout(std::time::Duration::from_millis(50)) {
-                    Ok(result) => return interrupted.map_or(Ok(result), Err),
-                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                        if interrupted.is_none() {
-                            if let Err(signal) = Python::attach(|py| py.check_signals()) {
-                                flag.cancel();
-                                interrupted = Some(signal);
-                            }
-                        }
-                    }
-                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
-                        return Err(interrupted.unwrap_or_else(|| {
-                            pyo3::exceptions::PyRuntimeError::new_err("the worker thread stopped without a result")
-                        }))
-                    }
+    let worker = flag.clone();
+    let spawned = std::thread::Builder::new().name("holefill".into()).stack_size(64 << 20).spawn(move || {
+        let result = worker.run(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+        let _ = done.send(result);
+    });
+    if let Err(e) = spawned {
+        return Err(pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a worker thread: {e}")));
+    }
+    let waited: PyResult<std::thread::Result<Result<T, Error>>> = py.detach(move || loop {
+        match outcome.recv_timeout(Duration::from_millis(50)) {
+            Ok(result) => return Ok(result),
+            Err(RecvTimeoutError::Timeout) => {
+                if let Err(signal) = Python::attach(|py| py.check_signals()) {
+                    flag.cancel();
+                    let _ = outcome.recv_timeout(Duration::from_secs(1));
+                    return Err(signal);
                 }
             }
-        })
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(pyo3::exceptions::PyRuntimeError::new_err("the worker thread stopped without a result"))
+            }
+        }
     });
     match waited? {
         Ok(Ok(value)) => Ok(value),

@@ -38,12 +38,13 @@ fn headers_announce_their_counts() {
 
 #[test]
 fn a_header_claiming_a_trillion_vertices_fails_fast_with_one_line() {
+    // the file cannot hold them: the reader refuses it as truncated, before allocating
     let ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\0\0\0\0";
     let path = temp_file("trillion.ply", ply);
     let err = read_mesh(&path).unwrap_err();
     let message = err.to_string();
     assert!(matches!(err, Error::File { .. }), "{err:?}");
-    assert!(message.contains("1000000000000 vertices") && message.contains("above the memory limit"), "{message}");
+    assert!(message.contains("expected 1000000000000 vertices"), "{message}");
     assert!(!message.contains('\n'));
 }
 

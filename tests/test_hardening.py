@@ -100,5 +100,5 @@ def test_a_hostile_header_fails_fast_through_python(tmp_path):
     path.write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\n"
                      b"property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
                      b"end_header\n" + bytes(12))
-    with pytest.raises(MeshError, match="1000000000000 vertices .* above the memory limit"):
+    with pytest.raises(MeshError, match=r"expected 1000000000000 vertices, got 1\)$"):
         hf.load_mesh(path)

@@ -231,8 +231,12 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
     let limit = crate::limits::max_memory()?;
     crate::limits::check_file_size(info.len(), limit).map_err(|e| file_error("read", path, e))?;
     let data = std::fs::read(path).map_err(|e| file_error("read", path, os_reason(&e)))?;
+    // counts the file cannot hold (a record takes a byte at least) are the reader's to
+    // refuse, as truncated; counts it can hold must fit the memory
     let (vertices, faces) = crate::limits::announced_counts(&data, format);
-    crate::limits::check_counts(vertices, faces, data.len() as u64, limit).map_err(|e| file_error("read", path, e))?;
+    if vertices.saturating_add(faces) <= data.len() as u64 {
+        crate::limits::check_counts(vertices, faces, data.len() as u64, limit).map_err(|e| file_error("read", path, e))?;
+    }
     read_mesh_from_bytes(&data, format).map_err(|e| file_error("read", path, e))
 }
 
