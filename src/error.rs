@@ -28,7 +28,7 @@ pub enum Error {
         /// The triangle.
         face: usize,
         /// The vertex index it holds.
-        index: u64,
+        index: i64,
         /// Vertices of the mesh.
         vertices: usize,
     },
@@ -72,6 +72,12 @@ pub enum Error {
     /// Bytes that are not a valid mesh file of their format (the reason alone).
     #[error("{0}")]
     Parse(String),
+    /// The caller cancelled the work ([`crate::cancel`]; Ctrl-C in Python).
+    #[error("interrupted")]
+    Cancelled,
+    /// The input would need more memory than the limit allows (`--max-memory`).
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 /// `Result` with [`Error`].

@@ -114,8 +114,11 @@ impl<'a> Context<'a> {
         } else {
             Vec::new()
         };
+        // a cancelled fill skips the rest (fill_impl then stops: crate::cancel)
+        let cancel = crate::cancel::current().unwrap_or_default();
         let pierced = holes
             .par_iter()
+            .filter(|_| !cancel.is_cancelled())
             .filter_map(|h| {
                 pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
                     .map(|p| (h.half_edges[0], p))
