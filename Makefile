@@ -13,7 +13,7 @@ BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" 
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml pyproject.toml
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi')
 
-.PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build
+.PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build train
 
 ## demo: build the wheel in a virtual environment and repair the generated demo mesh into out/
 demo: $(BUILD_STAMP)
@@ -43,7 +43,7 @@ $(PY):
 $(DEPS_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "maturin>=1.5,<2" "numpy>=1.22" "trimesh>=4.0" "pytest>=7" "scipy>=1.9" "matplotlib>=3.5" \
-		"scikit-image>=0.19" "dask[distributed]>=2023.1"
+		"scikit-image>=0.19" "dask[distributed]>=2023.1" "torch>=2.2" "POT>=0.9"
 	touch $@
 
 $(BUILD_STAMP): $(DEPS_STAMP) $(RUST_SOURCES) $(PY_SOURCES)
@@ -71,6 +71,14 @@ bench-rust:
 	cargo bench
 
 bench-all: bench bench-rust
+
+## train: retrain the shipped completion models from ../shared/data/models (MU-GAN, then the SU-GAN
+## ablation of the benchmark; about 25 + 15 minutes on 2 busy cores; recipe in docs/LEARNED.md)
+train: $(BUILD_STAMP)
+	$(VENV)/bin/holefill learn train --data ../shared/data/models --out python/holefill_rs/learn/mugan.pt \
+		--curve docs/learn_curve_mugan.csv
+	$(VENV)/bin/holefill learn train --data ../shared/data/models --scales 1 --out python/holefill_rs/learn/sugan.pt \
+		--curve docs/learn_curve_sugan.csv
 
 doc:
 	cargo doc --no-deps

@@ -18,6 +18,7 @@ pub mod holes;
 pub mod intersect;
 pub mod io;
 pub mod mesh;
+pub mod points;
 pub mod refine;
 pub mod repair;
 mod threads;
@@ -33,6 +34,7 @@ pub use fill::{fill_holes, FillOptions, FillReport, HoleReport, HoleStatus, Meth
 pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
+pub use points::{farthest_point_sampling, k_nearest};
 pub use refine::refine_patch;
 pub use repair::{repair, RepairOptions, RepairReport};
 pub use holes::{detect_holes, Hole, SizeClass};

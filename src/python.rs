@@ -655,6 +655,42 @@ fn encode_mesh<'py>(
 }
 
 /// The compiled core of holefill.
+/// `(n, 3)` float64 points as a vector (`name` in the error message).
+fn points_3d(py: Python<'_>, name: &str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
+    if array.shape()[1] != 3 {
+        return Err(mesh_error(py, format!("{name} must have shape (n, 3), got ({}, {})", array.shape()[0], array.shape()[1])));
+    }
+    Ok(array.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// Farthest-point sampling (`crate::points::farthest_point_sampling`): int64 `(count,)` in sampling order.
+#[pyfunction]
+#[pyo3(signature = (points, count, start = 0))]
+fn farthest_point_sampling<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    count: usize,
+    start: usize,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let pts = points_3d(py, "points", &points)?;
+    let chosen = run(py, move || crate::points::farthest_point_sampling(&pts, count, start))?;
+    Ok(PyArray1::from_iter(py, chosen.into_iter().map(|i| i as i64)))
+}
+
+/// The `k` nearest `points` of every query (`crate::points::k_nearest`): int64 `(queries, k)`.
+#[pyfunction]
+fn k_nearest<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    queries: PyReadonlyArray2<'py, f64>,
+    k: usize,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    let pts = points_3d(py, "points", &points)?;
+    let qs = points_3d(py, "queries", &queries)?;
+    let rows = run(py, move || crate::points::k_nearest(&pts, &qs, k))?;
+    index_array(py, rows.into_iter().flatten().map(|i| i as i64).collect(), k)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -674,5 +710,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(advancing_front_planar, m)?)?;
     m.add_function(wrap_pyfunction!(read_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(encode_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(farthest_point_sampling, m)?)?;
+    m.add_function(wrap_pyfunction!(k_nearest, m)?)?;
     Ok(())
 }

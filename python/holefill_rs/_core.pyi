@@ -167,3 +167,11 @@ def encode_mesh(
     ``".off"``) as a uint8 array; attributes as ``read_mesh`` returns them (C-contiguous,
     int8/uint8/int16/uint16/int32/uint32/float32/float64). PLY and STL are binary unless
     ``ascii``."""
+
+def farthest_point_sampling(points: npt.NDArray[np.float64], count: int, start: int = 0) -> npt.NDArray[np.int64]:
+    """Indices ``(count,)`` of a farthest-point sample of ``points`` ``float64 (n, 3)``,
+    starting at ``start``, in sampling order (every prefix is a farthest-point sample)."""
+
+def k_nearest(points: npt.NDArray[np.float64], queries: npt.NDArray[np.float64], k: int) -> npt.NDArray[np.int64]:
+    """For every row of ``queries`` ``(q, 3)``, the indices of its ``k`` nearest ``points``
+    ``(n, 3)``, nearest first (k-d tree, parallel): ``int64 (q, k)``."""

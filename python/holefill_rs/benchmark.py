@@ -1445,6 +1445,10 @@ def run(
 
     with report.open("a") as fh:
         fh.write("\n".join(bench_repair.section(profile.open_models, models, log, quick=quick)) + "\n")
+    from . import bench_learn  # the section "Learned completion" (MU-GAN; a note where torch is missing)
+
+    with report.open("a") as fh:
+        fh.write("\n".join(bench_learn.section(models, log, quick=quick)) + "\n")
     if not quick:  # the section "Many files": holefill batch on 200 generated files
         from .bench_batch import append_to_report
 

@@ -590,6 +590,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "write the meshes, a JSON report and a before/after picture.")
     p.add_argument("outdir", nargs="?", default="out", metavar="OUTDIR", help="output folder (default: out)")
     p.set_defaults(func=cmd_demo)
+
+    from .learn.cli import add_commands as add_learn_commands  # `points` and `learn` (torch loaded when run)
+    add_learn_commands(sub, common)
     return parser
 
 

@@ -1,0 +1,227 @@
+"""The benchmark's section "Learned completion": the protocol of Ren et al. 2022 (Table 1)
+on patches of held-out closed models that training never saw.
+
+Each patch is N = 2048 points (farthest-point sample of a dense surface sample) with a hole
+of 3, 5, 10 or 15 % of its points; the inputs are random subsets of the holed patch of
+N/2, N/4 and N/8 points. Every method's completed patch is compared with the complete
+patch by the Chamfer distance (CD: mean squared nearest-neighbour distance both ways,
+summed) and the exact earth mover's distance (EMD: mean distance of the optimal transport
+plan between uniform weights, POT's network simplex), in the units of the complete patch
+scaled into the unit sphere. Rows: the input as it is; screened Poisson reconstruction
+(pymeshlab) of the input, sampled; holefill's mesh fill of the same hole cut from the mesh,
+sampled; SU-GAN (trained on P1 only); MU-GAN (the shipped model).
+
+:func:`section` returns the Markdown lines; ``python -m holefill_rs.bench_learn`` runs it
+alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Callable, Dict, List, Optional
+
+import numpy as np
+
+#: closed shared models never used in training (see learn/cli.py's TRAIN_MODELS)
+HELD_OUT = ("spot", "fandisk")
+MISSING = (0.03, 0.05, 0.10, 0.15)
+N = 2048
+INPUTS = (("N/2", 2), ("N/4", 4), ("N/8", 8))
+METHODS = ("input as is", "screened Poisson (pymeshlab)", "holefill mesh fill", "SU-GAN", "MU-GAN")
+
+
+def chamfer(a: np.ndarray, b: np.ndarray) -> float:
+    from . import _core
+
+    da = np.linalg.norm(a - b[_core.k_nearest(b, a, 1)[:, 0]], axis=1)
+    db = np.linalg.norm(b - a[_core.k_nearest(a, b, 1)[:, 0]], axis=1)
+    return float((da ** 2).mean() + (db ** 2).mean())
+
+
+def earth_movers(a: np.ndarray, b: np.ndarray) -> float:
+    import ot
+
+    cost = np.linalg.norm(a[:, None] - b[None], axis=2)
+    return float(ot.emd2(np.full(len(a), 1 / len(a)), np.full(len(b), 1 / len(b)), cost, numItermax=10_000_000))
+
+
+def _crop(samples: np.ndarray, given: np.ndarray, reach: float, count: int, rng) -> np.ndarray:
+    """``count`` of ``samples`` within ``reach`` of a ``given`` point (the region of the patch)."""
+    from . import _core
+
+    near = np.linalg.norm(samples - given[_core.k_nearest(given, samples, 1)[:, 0]], axis=1) <= reach
+    kept = samples[near]
+    if len(kept) == 0:
+        return given
+    return kept[rng.choice(len(kept), count, replace=len(kept) < count)]
+
+
+def _poisson(points: np.ndarray, reach: float, count: int, rng) -> np.ndarray:
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=points))
+    ms.compute_normal_for_point_clouds(k=10)
+    ms.generate_surface_reconstruction_screened_poisson(depth=7, preclean=True)
+    ms.generate_sampling_montecarlo(samplenum=8 * count)
+    samples = ms.current_mesh().vertex_matrix()
+    return _crop(np.asarray(samples, dtype=float), points, reach, count, rng)
+
+
+def _mesh_fill(vertices, faces, centre, radius, points, reach, count, rng) -> Optional[np.ndarray]:
+    """The hole cut from the mesh (faces with a corner inside the hole's ball), filled by
+    holefill, sampled where the patch is."""
+    import holefill_rs as hf
+    from .learn.data import sample_surface
+
+    inside = (np.linalg.norm(vertices[faces] - centre, axis=2) < radius).any(1)
+    try:
+        (fv, ff), report = hf.fill_holes((vertices, faces[~inside]))
+    except hf.MeshError:
+        return None
+    if report.left_open:
+        return None
+    return _crop(sample_surface(fv, ff, 400_000, rng), points, reach, count, rng)
+
+
+def _models():
+    from .learn.complete import default_model
+    from .learn.train import load_model
+
+    su_path = Path(__file__).with_name("learn") / "sugan.pt"
+    return default_model(), (load_model(su_path) if su_path.exists() else None)
+
+
+def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print) -> Dict:
+    """Measures every method on ``patches`` patches per held-out model and missing ratio."""
+    import holefill_rs as hf
+    from .learn.complete import complete_patch
+    from .learn.data import hole_mask, normalise, patches_of_surface, sample_surface
+
+    mu, su = _models()
+    rng = np.random.default_rng(seed)
+    results: Dict = {}
+    for name in HELD_OUT:
+        path = models_dir / f"{name}.obj"
+        if not path.is_file():
+            log(f"learned completion: {path} missing, skipped")
+            continue
+        cleaned, _ = hf.clean(hf.load_mesh(path))
+        vertices, faces = cleaned
+        dense = sample_surface(vertices, faces, 300_000, rng)
+        for ratio in MISSING:
+            for complete in patches_of_surface(dense, patches, N, rng):
+                missing = hole_mask(complete, ratio, rng)
+                holed = complete[~missing]
+                centre = complete[missing].mean(0)
+                radius = float(np.linalg.norm(complete[missing] - centre, axis=1).max())
+                _, c0, s0 = normalise(complete)
+                unit = lambda p: (p - c0) / s0  # noqa: E731
+                subset = holed
+                for label, div in INPUTS:
+                    subset = subset[rng.choice(len(subset), N // div, replace=False)]
+                    outputs = {"input as is": subset}
+                    outputs["screened Poisson (pymeshlab)"] = _poisson(subset, radius, 2 * len(subset), rng)
+                    filled = _mesh_fill(vertices, faces, centre, radius, subset, radius, 2 * len(subset), rng)
+                    if filled is not None:
+                        outputs["holefill mesh fill"] = filled
+                    if su is not None:
+                        outputs["SU-GAN"] = complete_patch(subset, su)
+                    outputs["MU-GAN"] = complete_patch(subset, mu)
+                    for method, out in outputs.items():
+                        key = (method, label, ratio)
+                        row = results.setdefault(key, {"cd": [], "emd": []})
+                        row["cd"].append(chamfer(unit(out), unit(complete)))
+                        row["emd"].append(earth_movers(unit(out), unit(complete)))
+            log(f"learned completion: {name} {ratio:.0%} done")
+    return results
+
+
+def inference_ms(repeats: int = 20) -> Dict[str, float]:
+    """Median time of :func:`complete_patch` on one patch of N/2 = 1024 input points (P1 of a
+    2048-point patch) and on 2048 input points, with the shipped model."""
+    import torch
+
+    from .learn.complete import complete_patch, default_model
+
+    model = default_model()
+    rng = np.random.default_rng(0)
+    times = {}
+    for n in (N // 2, N):
+        pts = rng.standard_normal((n, 3))
+        complete_patch(pts, model)
+        runs = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            complete_patch(pts, model)
+            runs.append(time.perf_counter() - start)
+        times[f"{n} points"] = 1000 * float(np.median(runs))
+    times["threads"] = torch.get_num_threads()
+    return times
+
+
+def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = False) -> List[str]:
+    """The Markdown of the section (a note instead where torch, POT or pymeshlab is missing)."""
+    lines = ["", "## Learned completion", ""]
+    try:
+        import ot  # noqa: F401
+        import pymeshlab  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as exc:
+        return lines + [f"Skipped: {exc.name} is not installed (`pip install \"holefill[learn,bench]\"`)."]
+    start = time.time()
+    results = run(models_dir, patches=1 if quick else 3, log=log)
+    timing = inference_ms()
+    lines += [
+        f"The protocol of Ren et al. 2022 (Table 1) on held-out models ({', '.join(HELD_OUT)}; never used in "
+        f"training): patches of N = {N} points with 3/5/10/15 % missing, inputs of N/2, N/4, N/8 random points of "
+        f"the holed patch; {1 if quick else 3} patch(es) per model and ratio. CD x 10^3 (mean squared "
+        "nearest-neighbour distance both ways, summed) and EMD x 10^2 (exact, POT) against the complete patch, "
+        "in the units of the complete patch scaled into the unit sphere; means over the patches. Lowest per "
+        "column in bold. Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
+        "",
+        "| method | input | " + " | ".join(f"CD {m:.0%} | EMD {m:.0%}" for m in MISSING) + " |",
+        "|---|---|" + "---:|---:|" * len(MISSING),
+    ]
+    best = {}
+    for (method, label, ratio), row in results.items():
+        for metric in ("cd", "emd"):
+            value = float(np.mean(row[metric]))
+            k = (label, ratio, metric)
+            best[k] = min(best.get(k, float("inf")), value)
+    for label, _ in INPUTS:
+        for method in METHODS:
+            cells = []
+            for ratio in MISSING:
+                row = results.get((method, label, ratio))
+                for metric, scale in (("cd", 1e3), ("emd", 1e2)):
+                    if row is None:
+                        cells.append("-")
+                        continue
+                    value = float(np.mean(row[metric]))
+                    text = f"{scale * value:.3f}"
+                    cells.append(f"**{text}**" if value == best[(label, ratio, metric)] else text)
+            lines.append(f"| {method} | {label} | " + " | ".join(cells) + " |")
+    lines += ["", f"Inference of the shipped model (`complete_patch`, {timing['threads']} torch thread(s)): "
+              + ", ".join(f"{v:.1f} ms for {k}" for k, v in timing.items() if k != "threads")
+              + f". Section measured in {time.time() - start:.0f} s."]
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description="the benchmark section 'Learned completion' alone")
+    parser.add_argument("--models", default=str(Path(__file__).resolve().parents[2].parent / "shared/data/models"))
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--out", help="write the Markdown here (default: print)")
+    args = parser.parse_args()
+    text = "\n".join(section(Path(args.models), quick=args.quick)) + "\n"
+    if args.out:
+        Path(args.out).write_text(text)
+    else:
+        print(text)
+
+
+if __name__ == "__main__":
+    main()

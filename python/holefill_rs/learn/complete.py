@@ -1,0 +1,202 @@
+"""Completion with a trained MU-GAN: one patch (:func:`complete_patch`) or a whole cloud
+(:func:`fill_point_cloud`, the paper's Algorithm 2: find the holes, complete the patch
+around each, merge only the points that fall into the hole)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import List, Optional
+
+import numpy as np
+import torch
+
+from .. import _core
+from ..errors import MeshError
+from .data import normalise
+from .train import Model, load_model
+
+#: the model shipped inside the package (see docs/LEARNED.md for its recipe)
+SHIPPED_MODEL = Path(__file__).with_name("mugan.pt")
+#: fewer points than this cannot be completed (too few to find neighbourhoods in)
+MIN_POINTS = 16
+#: N, the points of a patch around a hole (the paper's default)
+PATCH_POINTS = 2048
+
+
+@lru_cache(maxsize=1)
+def default_model() -> Model:
+    """The shipped model, loaded once."""
+    if not SHIPPED_MODEL.exists():
+        raise MeshError(f"the shipped completion model is missing ({SHIPPED_MODEL}); train one with "
+                        "`holefill learn train`")
+    return load_model(SHIPPED_MODEL)
+
+
+def check_points(points, what: str = "points") -> np.ndarray:
+    """``points`` as float64 ``(n, 3)``; :class:`MeshError` when empty, not finite, of the
+    wrong shape or fewer than :data:`MIN_POINTS`."""
+    try:
+        pts = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise MeshError(f"{what} must be numbers of shape (n, 3)") from None
+    if pts.size == 0:
+        raise MeshError(f"{what} are empty")
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise MeshError(f"{what} must have shape (n, 3), got {pts.shape}")
+    if not np.isfinite(pts).all():
+        raise MeshError(f"{what} have a non-finite coordinate (row {int(np.argmin(np.isfinite(pts).all(1)))})")
+    if len(pts) < MIN_POINTS:
+        raise MeshError(f"{what}: {len(pts)} point(s), at least {MIN_POINTS} are needed")
+    return np.ascontiguousarray(pts)
+
+
+@torch.no_grad()
+def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
+    """The completed patch ``(r n, 3)`` (r = 2) of a patch ``points`` ``(n, 3)`` with a hole.
+
+    The patch is normalised to the unit sphere (and the result moved back). An input larger
+    than the model's training input is split at random into nearly equal parts of at most
+    that size - each a sparser sample of the same patch, as in training - and the parts'
+    completions are united, so any size works and the output has ``r`` points per input
+    point. ``seed`` fixes that split."""
+    pts = check_points(points)
+    model = model or default_model()
+    normalised, centre, scale = normalise(pts)
+    n = len(pts)
+    parts = max(1, math.ceil(n / model.input_points))
+    size = math.ceil(n / parts)
+    order = np.random.default_rng(seed).permutation(n)
+    # pad the last parts by repeating their own points; the outputs of padding are dropped
+    padded = np.concatenate([order, order[: parts * size - n]]).reshape(size, parts).T
+    batch = torch.from_numpy(normalised[padded].astype(np.float32))
+    model.generator.eval()
+    out = model.generator(batch).numpy().astype(np.float64)            # (parts, r size, 3)
+    r = model.network.ratio
+    keep = np.zeros((size, parts), dtype=bool).reshape(-1)
+    keep[:n] = True
+    keep = keep.reshape(size, parts).T                                  # which slots are real inputs
+    dense = out.reshape(parts, size, r, 3)[keep].reshape(-1, 3)
+    return dense * scale + centre
+
+
+@dataclass
+class PointHole:
+    """One hole of a point cloud and what its completion added."""
+
+    index: int
+    rim_points: int
+    centre: List[float]
+    radius: float
+    added_points: int = 0
+    status: str = "filled"
+    reason: str = ""
+
+
+@dataclass
+class PointFillReport:
+    input_points: int
+    output_points: int
+    spacing: float
+    holes: List[PointHole] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _tangent_frames(points: np.ndarray, neighbours: np.ndarray):
+    """Per point, the two tangent directions of the plane fitted to its neighbours."""
+    local = points[neighbours] - points[neighbours].mean(1, keepdims=True)
+    _, vectors = np.linalg.eigh(np.einsum("nki,nkj->nij", local, local))
+    return vectors[:, :, 2], vectors[:, :, 1]
+
+
+def hole_rims(points: np.ndarray, neighbours: int = 30, shift: float = 0.3, min_rim: int = 8) -> List[np.ndarray]:
+    """The rims of the sparse (empty) regions of a cloud: points whose ``neighbours``
+    nearest points lie lopsided around them - the centroid of the neighbourhood, in its
+    tangent plane, is more than ``shift`` times the neighbourhood's radius away from the
+    point (about 0.42 on the straight edge of a uniformly sampled half disc, near 0 inside)
+    - grouped into rims by linking rim points within two neighbourhood radii. A rim is a
+    hole's when it has at least ``min_rim`` points and encloses an empty region: its
+    centre is farther than a neighbourhood radius from every point (lopsided clumps of a
+    random sampling fail this). Largest rim first."""
+    k = min(neighbours, len(points))
+    near = _core.k_nearest(points, points, k)
+    e1, e2 = _tangent_frames(points, near)
+    offsets = points[near[:, 1:]] - points[:, None, :]
+    radius = np.linalg.norm(offsets[:, -1], axis=1)
+    centroid = offsets.mean(1)
+    lopsided = np.hypot(np.einsum("nj,nj->n", centroid, e1), np.einsum("nj,nj->n", centroid, e2))
+    rim = np.flatnonzero(lopsided > shift * radius)
+    if len(rim) < 2:
+        return []
+    rim_points = points[rim]
+    linked = _core.k_nearest(rim_points, rim_points, min(8, len(rim)))
+    reach = float(np.median(radius))
+    close = np.linalg.norm(rim_points[linked] - rim_points[:, None], axis=2) <= 2 * reach
+    # connected components of the rim points over the links
+    label = np.full(len(rim), -1)
+    rims = []
+    for start in range(len(rim)):
+        if label[start] >= 0:
+            continue
+        label[start] = len(rims)
+        stack, members = [start], []
+        while stack:
+            p = stack.pop()
+            members.append(p)
+            for q in linked[p][close[p]]:
+                if label[q] < 0:
+                    label[q] = len(rims)
+                    stack.append(q)
+        rims.append(rim[np.array(members)])
+    rims = [r for r in rims if len(r) >= min_rim]
+    if not rims:
+        return []
+    centres = np.array([points[r].mean(0) for r in rims])
+    empty = np.linalg.norm(points[_core.k_nearest(points, centres, 1)[:, 0]] - centres, axis=1) > reach
+    return sorted((r for r, e in zip(rims, empty) if e), key=len, reverse=True)
+
+
+def fill_point_cloud(points, model: Optional[Model] = None, patch_points: int = PATCH_POINTS, seed: int = 0,
+                     min_rim: int = 8):
+    """Fills the holes of a point cloud (the paper's Algorithm 2) and returns ``(filled
+    (n + added, 3), report)``: the input points unchanged and in order, then the added ones.
+
+    Holes are found as the rims of sparse regions (:func:`hole_rims`). Around each hole the
+    ``patch_points`` nearest points form its patch; half of them, chosen at random (P1),
+    are completed by the model (:func:`complete_patch`), and of the completion only the
+    points inside the rim and farther from every input point than the cloud's spacing are
+    added. A rim wider than its patch is left open (reported)."""
+    pts = check_points(points)
+    model = model or default_model()
+    if patch_points < 2 * MIN_POINTS:
+        raise MeshError(f"patch_points must be at least {2 * MIN_POINTS}, got {patch_points}")
+    spacing = float(np.median(np.linalg.norm(pts[_core.k_nearest(pts, pts, 2)[:, 1]] - pts, axis=1)))
+    report = PointFillReport(len(pts), len(pts), spacing)
+    rng = np.random.default_rng(seed)
+    added = []
+    for index, rim in enumerate(hole_rims(pts, min_rim=min_rim)):
+        centre = pts[rim].mean(0)
+        radius = float(np.linalg.norm(pts[rim] - centre, axis=1).max())
+        hole = PointHole(index, len(rim), centre.tolist(), radius)
+        report.holes.append(hole)
+        patch_index = _core.k_nearest(pts, centre[None, :], min(patch_points, len(pts)))[0]
+        patch = pts[patch_index]
+        reach = float(np.linalg.norm(patch - centre, axis=1).max())
+        if radius > 0.8 * reach:
+            hole.status, hole.reason = "left_open", (f"the rim (radius {radius:.4g}) does not fit into a patch of "
+                                                     f"{len(patch)} points (radius {reach:.4g})")
+            continue
+        p1 = patch[rng.choice(len(patch), max(len(patch) // 2, MIN_POINTS), replace=False)]
+        dense = complete_patch(p1, model, seed=seed)
+        near_input = np.linalg.norm(pts[_core.k_nearest(pts, dense, 1)[:, 0]] - dense, axis=1)
+        inside = np.linalg.norm(dense - centre, axis=1) <= radius
+        new = dense[inside & (near_input > spacing)]
+        hole.added_points = len(new)
+        added.append(new)
+    filled = np.concatenate([pts, *added]) if added else pts.copy()
+    report.output_points = len(filled)
+    return filled, report

@@ -1,0 +1,197 @@
+"""Learned completion (MU-GAN, holefill_rs.learn): shapes, training, determinism,
+checkpoints, the shipped model's accuracy on a sphere, bad input, point clouds."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from holefill_rs import MeshError, _core
+
+from conftest import run_cli
+
+torch = pytest.importorskip("torch", reason="PyTorch is not installed (pip install 'holefill[learn]')")
+
+from holefill_rs import learn  # noqa: E402
+from holefill_rs.learn.data import PatchSet, generated_shape, hole_mask, make_patch_set  # noqa: E402
+from holefill_rs.learn.train import Trainer  # noqa: E402
+
+torch.set_num_threads(1)
+
+
+def sphere_cap(n: int, angle: float, rng) -> np.ndarray:
+    """``n`` points uniform on the cap of the unit sphere within ``angle`` of +z."""
+    z = rng.uniform(np.cos(angle), 1.0, n)
+    phi = rng.uniform(0, 2 * np.pi, n)
+    s = np.sqrt(1 - z * z)
+    return np.c_[s * np.cos(phi), s * np.sin(phi), z]
+
+
+def sphere_cloud(n: int, rng) -> np.ndarray:
+    p = rng.standard_normal((n, 3))
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+@pytest.fixture(scope="module")
+def tiny_patches():
+    rng = np.random.default_rng(3)
+    shapes = [(f"s{k}", *generated_shape(kind, rng)) for k, kind in enumerate(("sphere", "torus", "waves"))]
+    return make_patch_set(shapes, 4, 128, seed=5, dense_points=8000)
+
+
+def tiny_model(seed: int = 0, patch_points: int = 128):
+    return learn.new_model(learn.NetworkConfig(), learn.TrainConfig(patch_points=patch_points, batch_size=4, seed=seed,
+                                                                    learning_rate=1e-3))
+
+
+def test_generator_output_shapes_for_every_input_size():
+    model = tiny_model()
+    model.generator.eval()
+    with torch.no_grad():
+        for n in (1024, 512, 256, 64, 16):   # P1, P2, P3 of N = 2048, and small inputs
+            assert model.generator(torch.randn(2, n, 3)).shape == (2, 2 * n, 3)
+        assert model.discriminator(torch.randn(3, 100, 3)).shape == (3,)
+    rng = np.random.default_rng(0)
+    for n in (16, 37, 64, 65, 200, 1024):
+        out = learn.complete_patch(sphere_cap(n, 0.5, rng), model)
+        assert out.shape == (2 * n, 3) and np.isfinite(out).all()
+
+
+def test_discriminator_confidence_is_in_unit_interval():
+    model = tiny_model()
+    c = model.discriminator(torch.randn(4, 64, 3) * 10)
+    assert ((c >= 0) & (c <= 1)).all()
+
+
+def test_training_step_on_a_tiny_batch_lowers_the_loss(tiny_patches):
+    model = tiny_model()
+    trainer = Trainer(model, tiny_patches)
+    index = np.arange(4)
+    losses = [trainer.step(index) for _ in range(25)]
+    before = losses[0]["rec"]
+    after = np.mean([x["rec"] for x in losses[-5:]])
+    assert after < 0.8 * before, (before, after)
+    assert np.mean([x["total"] for x in losses[-5:]]) < losses[0]["total"]
+
+
+def test_fixed_seed_gives_the_same_weights(tiny_patches):
+    states = []
+    for _ in range(2):
+        model = tiny_model(seed=7)
+        trainer = Trainer(model, tiny_patches)
+        for _ in range(3):
+            trainer.step()
+        states.append(model.generator.state_dict())
+    assert states[0].keys() == states[1].keys()
+    for key in states[0]:
+        assert torch.equal(states[0][key], states[1][key]), key
+    other = tiny_model(seed=8).generator.state_dict()
+    assert any(not torch.equal(states[0][k], other[k]) for k in other if other[k].is_floating_point())
+
+
+def test_checkpoint_round_trips(tmp_path, tiny_patches):
+    model = tiny_model()
+    trainer = Trainer(model, tiny_patches)
+    trainer.step()
+    model.record["note"] = "round trip"
+    path = tmp_path / "m.pt"
+    model.save(path)
+    loaded = learn.load_model(path)
+    assert loaded.network == model.network and loaded.train == model.train and loaded.record == model.record
+    x = torch.from_numpy(sphere_cap(100, 0.5, np.random.default_rng(1)).astype(np.float32))[None]
+    model.generator.eval()
+    with torch.no_grad():
+        assert torch.equal(model.generator(x), loaded.generator(x))
+    (tmp_path / "bad.pt").write_bytes(b"not a model")
+    with pytest.raises(MeshError, match="bad.pt"):
+        learn.load_model(tmp_path / "bad.pt")
+
+
+def test_shipped_model_completes_a_sphere_patch_with_a_hole():
+    """Acceptance: every completed point inside the hole lies within 0.05 of the unit sphere."""
+    rng = np.random.default_rng(11)
+    patch = sphere_cap(learn.PATCH_POINTS, 0.6, rng)
+    hole_angle = 0.25
+    inside = np.arccos(np.clip(patch[:, 2], -1, 1)) < hole_angle
+    holed = patch[~inside]
+    dense = learn.complete_patch(holed)
+    in_hole = np.arccos(np.clip(dense[:, 2] / np.linalg.norm(dense, axis=1), -1, 1)) < hole_angle
+    # the completion puts points into the hole (about as many as the hole had, at 2x density)
+    assert in_hole.sum() >= 0.5 * inside.sum(), (in_hole.sum(), inside.sum())
+    error = np.abs(np.linalg.norm(dense[in_hole], axis=1) - 1)
+    assert error.max() <= 0.05, error.max()
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros((0, 3)), "empty"),
+    (np.array([[0.0, np.nan, 0.0]] * 40), "non-finite"),
+    (np.zeros((10, 3)), "at least 16"),
+    (np.zeros((40, 2)), "shape"),
+])
+def test_bad_input_gives_mesh_error(bad, message):
+    model = tiny_model()
+    with pytest.raises(MeshError, match=message):
+        learn.complete_patch(bad, model)
+    with pytest.raises(MeshError, match=message):
+        learn.fill_point_cloud(bad, model)
+
+
+def test_hole_rims_find_the_hole_of_a_sphere_cloud_and_none_on_a_closed_one():
+    rng = np.random.default_rng(2)
+    cloud = sphere_cloud(6000, rng)
+    assert learn.hole_rims(cloud) == []
+    holed = cloud[cloud[:, 2] < 0.9]
+    rims = learn.hole_rims(holed)
+    assert len(rims) == 1
+    assert np.all(holed[rims[0], 2] > 0.75)
+
+
+def test_fill_point_cloud_keeps_the_input_and_adds_points_on_the_sphere():
+    rng = np.random.default_rng(4)
+    cloud = sphere_cloud(12000, rng)
+    holed = cloud[cloud[:, 2] < 0.95]
+    filled, report = learn.fill_point_cloud(holed)
+    assert np.array_equal(filled[: len(holed)], holed)
+    assert len(report.holes) == 1 and report.holes[0].status == "filled"
+    added = filled[len(holed):]
+    assert len(added) == report.holes[0].added_points > 0
+    assert np.all(added[:, 2] > 0.85)
+    assert np.abs(np.linalg.norm(added, axis=1) - 1).max() <= 0.05
+
+
+def test_points_command_writes_cloud_and_report(tmp_path):
+    rng = np.random.default_rng(5)
+    cloud = sphere_cloud(8000, rng)
+    holed = cloud[cloud[:, 2] < 0.93]
+    src = tmp_path / "in.ply"
+    learn.save_points(src, holed)
+    assert np.array_equal(learn.load_points(src), holed)
+    out, rep = tmp_path / "out.ply", tmp_path / "r.json"
+    done = run_cli("points", src, "-o", out, "--report", rep)
+    assert done.returncode == 0, done.stderr
+    filled = learn.load_points(out)
+    report = json.loads(rep.read_text())
+    assert np.array_equal(filled[: len(holed)], holed)
+    assert report["output_points"] == len(filled) > len(holed)
+    bad = tmp_path / "bad.ply"
+    bad.write_text("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n0\n1\n")
+    done = run_cli("points", bad, "-o", tmp_path / "x.ply")
+    assert done.returncode == 2 and done.stderr.startswith("holefill: error:") and "Traceback" not in done.stderr
+    assert not (tmp_path / "x.ply").exists()
+
+
+def test_rust_neighbours_and_sampling_match_brute_force():
+    rng = np.random.default_rng(6)
+    pts = rng.random((3000, 3))
+    queries = rng.random((50, 3))
+    got = _core.k_nearest(pts, queries, 5)
+    d = np.linalg.norm(queries[:, None] - pts[None], axis=2)
+    assert np.array_equal(got, np.argsort(d, axis=1, kind="stable")[:, :5])
+    order = _core.farthest_point_sampling(pts, 100, 0)
+    assert len(set(order.tolist())) == 100 and order[0] == 0
+    with pytest.raises(MeshError):
+        _core.k_nearest(np.array([[np.nan, 0, 0]]), queries, 1)
+    with pytest.raises(MeshError):
+        _core.farthest_point_sampling(pts, 4000)
