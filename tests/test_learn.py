@@ -150,14 +150,14 @@ def test_hole_rims_find_the_hole_of_a_sphere_cloud_and_none_on_a_closed_one():
 
 def test_fill_point_cloud_keeps_the_input_and_adds_points_on_the_sphere():
     rng = np.random.default_rng(4)
-    cloud = sphere_cloud(12000, rng)
-    holed = cloud[cloud[:, 2] < 0.95]
+    cloud = sphere_cloud(30000, rng)
+    holed = cloud[cloud[:, 2] < 0.97]
     filled, report = learn.fill_point_cloud(holed)
     assert np.array_equal(filled[: len(holed)], holed)
     assert len(report.holes) == 1 and report.holes[0].status == "filled"
     added = filled[len(holed):]
     assert len(added) == report.holes[0].added_points > 0
-    assert np.all(added[:, 2] > 0.85)
+    assert np.all(added[:, 2] > 0.9)
     assert np.abs(np.linalg.norm(added, axis=1) - 1).max() <= 0.05
 
 
@@ -195,3 +195,23 @@ def test_rust_neighbours_and_sampling_match_brute_force():
         _core.k_nearest(np.array([[np.nan, 0, 0]]), queries, 1)
     with pytest.raises(MeshError):
         _core.farthest_point_sampling(pts, 4000)
+
+
+def test_fill_holes_guided_by_the_learned_completion_stays_valid():
+    import trimesh
+
+    import holefill_rs as hf
+
+    sphere = trimesh.creation.icosphere(4)
+    v, f = sphere.vertices, sphere.faces
+    holed = f[~(v[f][:, :, 2] > 0.95).any(1)]
+    (gv, gf), report = hf.fill_holes((v, holed), guide="learned")
+    assert report.filled == 1 and report.left_open == 0
+    assert np.array_equal(gv[: report.input_vertices], v[: report.input_vertices])
+    assert _core.self_intersections(gv, gf) == 0
+    assert len(gv) > report.input_vertices
+    assert np.abs(np.linalg.norm(gv[report.input_vertices:], axis=1) - 1).max() <= 0.05
+    edges = np.sort(np.concatenate([gf[:, [0, 1]], gf[:, [1, 2]], gf[:, [2, 0]]]), axis=1)
+    assert np.all(np.unique(edges, axis=0, return_counts=True)[1] == 2)   # closed
+    with pytest.raises(MeshError, match="unknown guide"):
+        hf.fill_holes((v, holed), guide="magic")

@@ -402,6 +402,7 @@ def fill_holes(
     density: float = 1.0,
     fill_pierced_loops: bool = True,
     attributes: Optional[Attributes] = None,
+    guide: str = "fairing",
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -443,6 +444,10 @@ def fill_holes(
     chart of their loop (see :mod:`holefill_rs.carry`); the report's ``attributes`` says
     what was carried, interpolated and dropped. A textured ``trimesh.Trimesh`` comes back
     with its vertices split along the texture seams again, as trimesh keeps them.
+
+    ``guide="learned"`` (needs the ``learn`` extra) then moves each patch's new vertices to
+    the surface the learned model (MU-GAN, :mod:`holefill_rs.learn`) completes for the
+    points around the hole, keeping the faired positions of a patch that would intersect.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
@@ -460,6 +465,9 @@ def fill_holes(
         fill_pierced_loops=bool(fill_pierced_loops),
     )
     data = json.loads(raw)
+    if guide != "fairing":  # guide="learned": new vertices moved to the learned completion (torch)
+        from .learn.guide import guide_by_completion
+        v = guide_by_completion(v, f, data["input_vertices"], data["input_faces"], guide)
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])

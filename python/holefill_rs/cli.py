@@ -291,6 +291,8 @@ def _add_fill_options(p: argparse.ArgumentParser) -> None:
                    help="fairing of the new vertices (default: auto, per hole triharmonic or biharmonic, whichever predicts "
                         "the mesh around the hole better; triharmonic: curvature-continuous; biharmonic: thin plate, "
                         "tangent-continuous)")
+    p.add_argument("--guide", default="fairing", choices=["fairing", "learned"],
+                   help="shape of the new vertices: the fairing alone (default) or moved to the learned completion")
     p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True,
                    help="refine patches to the edge length of the mesh around each hole (default: on)")
     p.add_argument("--density", type=_positive_float, default=1.0, metavar="F",
@@ -306,7 +308,7 @@ def _fill_options(args) -> dict:
     """The keyword arguments of ``fill_holes`` that :func:`_add_fill_options` set."""
     return dict(method=args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
                 keep_borders=args.keep_borders, fair=args.fair, refine=args.refine, density=args.density,
-                clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced)
+                clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced, guide=args.guide)
 
 
 def _index_list(text: str) -> List[int]:

@@ -179,8 +179,9 @@ def fill_point_cloud(points, model: Optional[Model] = None, patch_points: int = 
     rng = np.random.default_rng(seed)
     added = []
     for index, rim in enumerate(hole_rims(pts, min_rim=min_rim)):
-        centre = pts[rim].mean(0)
-        radius = float(np.linalg.norm(pts[rim] - centre, axis=1).max())
+        centre = np.median(pts[rim], axis=0)
+        # the median distance: a few lopsided points chained to a rim must not widen it
+        radius = float(np.median(np.linalg.norm(pts[rim] - centre, axis=1)))
         hole = PointHole(index, len(rim), centre.tolist(), radius)
         report.holes.append(hole)
         patch_index = _core.k_nearest(pts, centre[None, :], min(patch_points, len(pts)))[0]
