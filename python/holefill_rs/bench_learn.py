@@ -18,6 +18,7 @@ alone.
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
@@ -48,10 +49,13 @@ def earth_movers(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _crop(samples: np.ndarray, given: np.ndarray, reach: float, count: int, rng) -> np.ndarray:
-    """``count`` of ``samples`` within ``reach`` of a ``given`` point (the region of the patch)."""
+    """``count`` of ``samples`` in the region of the patch: within ``reach`` of a ``given``
+    point and inside the ball around the given points' centroid that holds them all."""
     from . import _core
 
     near = np.linalg.norm(samples - given[_core.k_nearest(given, samples, 1)[:, 0]], axis=1) <= reach
+    centre = given.mean(0)
+    near &= np.linalg.norm(samples - centre, axis=1) <= np.linalg.norm(given - centre, axis=1).max()
     kept = samples[near]
     if len(kept) == 0:
         return given
@@ -83,7 +87,7 @@ def _mesh_fill(vertices, faces, centre, radius, points, reach, count, rng) -> Op
         return None
     if report.left_open:
         return None
-    return _crop(sample_surface(fv, ff, 400_000, rng), points, reach, count, rng)
+    return _crop(sample_surface(fv, ff, 100_000, rng), points, reach, count, rng)
 
 
 def _models():
@@ -94,7 +98,8 @@ def _models():
     return default_model(), (load_model(su_path) if su_path.exists() else None)
 
 
-def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print) -> Dict:
+def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print,
+        held_out=HELD_OUT) -> Dict:
     """Measures every method on ``patches`` patches per held-out model and missing ratio."""
     import holefill_rs as hf
     from .learn.complete import complete_patch
@@ -103,7 +108,7 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
     mu, su = _models()
     rng = np.random.default_rng(seed)
     results: Dict = {}
-    for name in HELD_OUT:
+    for name in held_out:
         path = models_dir / f"{name}.obj"
         if not path.is_file():
             log(f"learned completion: {path} missing, skipped")
@@ -149,6 +154,7 @@ def inference_ms(repeats: int = 20) -> Dict[str, float]:
     model = default_model()
     rng = np.random.default_rng(0)
     times = {}
+    torch.set_num_threads(1)  # on the shared 2-core machine more threads are slower
     for n in (N // 2, N):
         pts = rng.standard_normal((n, 3))
         complete_patch(pts, model)
@@ -162,8 +168,10 @@ def inference_ms(repeats: int = 20) -> Dict[str, float]:
     return times
 
 
-def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = False) -> List[str]:
-    """The Markdown of the section (a note instead where torch, POT or pymeshlab is missing)."""
+def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = False,
+            results: Optional[Dict] = None) -> List[str]:
+    """The Markdown of the section (a note instead where torch, POT or pymeshlab is missing);
+    ``results`` of :func:`run` are measured unless given."""
     lines = ["", "## Learned completion", ""]
     try:
         import ot  # noqa: F401
@@ -172,12 +180,16 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
     except ImportError as exc:
         return lines + [f"Skipped: {exc.name} is not installed (`pip install \"holefill[learn,bench]\"`)."]
     start = time.time()
-    results = run(models_dir, patches=1 if quick else 3, log=log)
+    patches = 1 if quick else 3
+    if results is None:
+        results = run(models_dir, patches=patches, log=log)
+    else:
+        patches = max(len(r["cd"]) for r in results.values()) // len(HELD_OUT)
     timing = inference_ms()
     lines += [
         f"The protocol of Ren et al. 2022 (Table 1) on held-out models ({', '.join(HELD_OUT)}; never used in "
         f"training): patches of N = {N} points with 3/5/10/15 % missing, inputs of N/2, N/4, N/8 random points of "
-        f"the holed patch; {1 if quick else 3} patch(es) per model and ratio. CD x 10^3 (mean squared "
+        f"the holed patch; {patches} patch(es) per model and ratio. CD x 10^3 (mean squared "
         "nearest-neighbour distance both ways, summed) and EMD x 10^2 (exact, POT) against the complete patch, "
         "in the units of the complete patch scaled into the unit sphere; means over the patches. Lowest per "
         "column in bold. Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
@@ -215,8 +227,25 @@ def main() -> None:
     parser.add_argument("--models", default=str(Path(__file__).resolve().parents[2].parent / "shared/data/models"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", help="write the Markdown here (default: print)")
+    parser.add_argument("--patches", type=int, default=3, help="patches per model and missing ratio")
+    parser.add_argument("--held-out", default=",".join(HELD_OUT), help="measure only these models, into --json")
+    parser.add_argument("--json", help="with --held-out: write the raw measurements here")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the patches, holes and inputs")
+    parser.add_argument("--from-json", nargs="+", help="write the section from these measurements")
     args = parser.parse_args()
-    text = "\n".join(section(Path(args.models), quick=args.quick)) + "\n"
+    if args.json:
+        results = run(Path(args.models), patches=args.patches, seed=args.seed, held_out=tuple(args.held_out.split(",")))
+        Path(args.json).write_text(json.dumps([[list(k), v] for k, v in results.items()]))
+        return
+    results = None
+    if args.from_json:
+        results = {}
+        for path in args.from_json:
+            for key, value in json.loads(Path(path).read_text()):
+                row = results.setdefault(tuple(key), {"cd": [], "emd": []})
+                row["cd"] += value["cd"]
+                row["emd"] += value["emd"]
+    text = "\n".join(section(Path(args.models), quick=args.quick, results=results)) + "\n"
     if args.out:
         Path(args.out).write_text(text)
     else:
