@@ -11,7 +11,7 @@ BENCH_STAMP := $(VENV)/.bench-deps-installed
 BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" "pyvista>=0.43" "POT>=0.9" \
 	"matplotlib>=3.5" "scipy>=1.9"
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml pyproject.toml
-PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi')
+PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi' -o -name '*.pt')
 
 .PHONY: demo test test-rust test-python chromium build bench bench-quick bench-rust bench-all doc clean-build train
 

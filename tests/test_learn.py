@@ -15,7 +15,7 @@ from conftest import run_cli
 torch = pytest.importorskip("torch", reason="PyTorch is not installed (pip install 'holefill[learn]')")
 
 from holefill_rs import learn  # noqa: E402
-from holefill_rs.learn.data import PatchSet, generated_shape, hole_mask, make_patch_set  # noqa: E402
+from holefill_rs.learn.data import generated_shape, make_patch_set  # noqa: E402
 from holefill_rs.learn.train import Trainer  # noqa: E402
 
 torch.set_num_threads(1)

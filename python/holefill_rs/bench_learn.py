@@ -99,7 +99,7 @@ def _models():
 
 
 def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print,
-        held_out=HELD_OUT) -> Dict:
+        held_out=HELD_OUT, missing=MISSING) -> Dict:
     """Measures every method on ``patches`` patches per held-out model and missing ratio."""
     import holefill_rs as hf
     from .learn.complete import complete_patch
@@ -116,7 +116,7 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
         cleaned, _ = hf.clean(hf.load_mesh(path))
         vertices, faces = cleaned
         dense = sample_surface(vertices, faces, 300_000, rng)
-        for ratio in MISSING:
+        for ratio in missing:
             for complete in patches_of_surface(dense, patches, N, rng):
                 missing = hole_mask(complete, ratio, rng)
                 holed = complete[~missing]
@@ -231,10 +231,12 @@ def main() -> None:
     parser.add_argument("--held-out", default=",".join(HELD_OUT), help="measure only these models, into --json")
     parser.add_argument("--json", help="with --held-out: write the raw measurements here")
     parser.add_argument("--seed", type=int, default=0, help="seed of the patches, holes and inputs")
+    parser.add_argument("--missing", default=",".join(map(str, MISSING)), help="with --json: these missing ratios")
     parser.add_argument("--from-json", nargs="+", help="write the section from these measurements")
     args = parser.parse_args()
     if args.json:
-        results = run(Path(args.models), patches=args.patches, seed=args.seed, held_out=tuple(args.held_out.split(",")))
+        results = run(Path(args.models), patches=args.patches, seed=args.seed, held_out=tuple(args.held_out.split(",")),
+                      missing=tuple(float(m) for m in args.missing.split(",")))
         Path(args.json).write_text(json.dumps([[list(k), v] for k, v in results.items()]))
         return
     results = None

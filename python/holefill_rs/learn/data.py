@@ -159,7 +159,6 @@ def make_patch_set(surfaces: Iterable[Tuple[str, np.ndarray, np.ndarray]], patch
     complete, missing, source = [], [], []
     for name, vertices, faces in surfaces:
         dense = sample_surface(np.asarray(vertices, float), np.asarray(faces), dense_points, rng)
-        # scale-free: patches are normalised later, but the dense sample should not be degenerate
         for patch in patches_of_surface(dense, patches_per_surface, n, rng):
             complete.append(patch.astype(np.float32))
             missing.append(hole_mask(patch, rng.uniform(*ratios), rng))
