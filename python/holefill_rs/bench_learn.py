@@ -105,6 +105,9 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
     from .learn.complete import complete_patch
     from .learn.data import hole_mask, normalise, patches_of_surface, sample_surface
 
+    import torch
+
+    torch.set_num_threads(1)  # on the shared 2-core machine more threads are many times slower
     mu, su = _models()
     rng = np.random.default_rng(seed)
     results: Dict = {}
@@ -145,8 +148,9 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
 
 
 def inference_ms(repeats: int = 20) -> Dict[str, float]:
-    """Median time of :func:`complete_patch` on one patch of N/2 = 1024 input points (P1 of a
-    2048-point patch) and on 2048 input points, with the shipped model."""
+    """Median wall and CPU time (ms) of :func:`complete_patch` on one patch of N/2 = 1024
+    input points (P1 of a 2048-point patch) and on 2048 input points, with the shipped
+    model on one thread (on a busy machine the wall time is mostly waiting for a core)."""
     import torch
 
     from .learn.complete import complete_patch, default_model
@@ -158,12 +162,14 @@ def inference_ms(repeats: int = 20) -> Dict[str, float]:
     for n in (N // 2, N):
         pts = rng.standard_normal((n, 3))
         complete_patch(pts, model)
-        runs = []
+        runs, cpu = [], []
         for _ in range(repeats):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             complete_patch(pts, model)
             runs.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
         times[f"{n} points"] = 1000 * float(np.median(runs))
+        times[f"{n} points, CPU time"] = 1000 * float(np.median(cpu))
     times["threads"] = torch.get_num_threads()
     return times
 
@@ -216,8 +222,8 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
                     text = f"{scale * value:.3f}"
                     cells.append(f"**{text}**" if value == best[(label, ratio, metric)] else text)
             lines.append(f"| {method} | {label} | " + " | ".join(cells) + " |")
-    lines += ["", f"Inference of the shipped model (`complete_patch`, {timing['threads']} torch thread(s)): "
-              + ", ".join(f"{v:.1f} ms for {k}" for k, v in timing.items() if k != "threads")
+    lines += ["", f"Inference of the shipped model (`complete_patch`, {timing['threads']} torch thread, median wall "
+              "and CPU time): " + ", ".join(f"{v:.1f} ms for {k}" for k, v in timing.items() if k != "threads")
               + f". Section measured in {time.time() - start:.0f} s."]
     return lines
 
