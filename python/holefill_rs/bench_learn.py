@@ -230,7 +230,7 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description="the benchmark section 'Learned completion' alone")
-    parser.add_argument("--models", default=str(Path(__file__).resolve().parents[2].parent / "shared/data/models"))
+    parser.add_argument("--models", default="../shared/data/models", help="the shared models (run from the repository root)")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", help="write the Markdown here (default: print)")
     parser.add_argument("--patches", type=int, default=3, help="patches per model and missing ratio")
