@@ -40,6 +40,7 @@ pub mod io;
 pub mod limits;
 pub mod mesh;
 pub mod patch;
+pub mod points;
 pub mod refine;
 pub mod render;
 pub mod repair;
@@ -57,6 +58,7 @@ pub use fill::{fill_holes, FillOptions, FillReport, HoleReport, HoleStatus, Meth
 pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
+pub use points::{farthest_point_sampling, k_nearest};
 pub use refine::refine_patch;
 pub use render::{render_faces, View};
 pub use repair::{repair, RepairOptions, RepairReport};

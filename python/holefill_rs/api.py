@@ -177,6 +177,7 @@ def fill_holes(
     detail: bool = False,
     eta: Sequence[float] = (1.0, 1.0, 1.0),
     detail_radius: Optional[float] = None,
+    guide: str = "fairing",
 ) -> Tuple[MeshLike, FillReport]:
     """Fills the holes of ``mesh`` and returns ``(filled, report)``.
 
@@ -223,6 +224,10 @@ def fill_holes(
     most similar parts of the mesh (:func:`holefill_rs.detail.recover_detail`: EMD of the
     mean curvature, HKS patch matching; ``eta`` weights the IMFs, ``detail_radius`` sets
     the patch radius); each filled hole's ``detail`` reports it.
+
+    ``guide="learned"`` (needs the ``learn`` extra) then moves each patch's new vertices to
+    the surface the learned model (MU-GAN, :mod:`holefill_rs.learn`) completes for the
+    points around the hole, keeping the faired positions of a patch that would intersect.
     """
     if method not in FILL_METHODS:
         raise MeshError(f"unknown fill method '{method}' (choose from {', '.join(FILL_METHODS)})")
@@ -240,6 +245,9 @@ def fill_holes(
         fill_pierced_loops=bool(fill_pierced_loops),
     )
     data = json.loads(raw)
+    if guide != "fairing":  # guide="learned": new vertices moved to the learned completion (torch)
+        from .learn.guide import guide_by_completion
+        v = guide_by_completion(v, f, data["input_vertices"], data["input_faces"], guide)
     data["holes"] = [HoleFill(**h) for h in data["holes"]]
     if data["clean"] is not None:
         data["clean"] = CleanReport(**data["clean"])

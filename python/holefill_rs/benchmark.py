@@ -45,6 +45,7 @@ from .bench.numbers import median
 from .bench.plots import write_plots
 from .bench.profile import CLOSED_MODELS, FULL, GENERATED_MODELS, OPEN_MODELS, QUICK, RATIOS, Profile
 from .bench.detail import section as detail_section
+from .bench.learn import section as learn_section
 from .bench.repair import section as repair_section
 from .bench.report import CASE_COLUMNS, NOTES, SCALING_COLUMNS, machine_info, write_csv, write_report
 from .bench.scale import measure as measure_scale
@@ -197,6 +198,7 @@ def run(
     with report.open("a") as fh:
         fh.write("\n".join(repair_section(profile.open_models, models, log, quick=quick)) + "\n")
         fh.write("\n".join(detail_section(models, log, quick=quick)) + "\n")
+        fh.write("\n".join(learn_section(models, log, quick=quick)) + "\n")
     if not quick:  # the section "Many files": holefill batch on 200 generated files
         append_to_report(report, 200, cmd, log)
     raw = dict(machine=machine, scale=scale_row, command=cmd, profile={k: (list(v) if isinstance(v, (list, tuple)) else v)

@@ -95,17 +95,10 @@ def _check_figure_path(path: str, detail: bool) -> None:
 
 
 def _check_output_path(path: str) -> None:
-    from .io import SUPPORTED_EXTENSIONS
+    """:func:`holefill_rs.io.check_output_path`, imported when first needed (``--help`` stays fast)."""
+    from .io import check_output_path
 
-    ext = Path(path).suffix.lower()
-    if ext not in SUPPORTED_EXTENSIONS:
-        raise MeshError(
-            f"cannot write '{path}': unknown extension '{ext or '(none)'}' "
-            f"(supported: {', '.join(SUPPORTED_EXTENSIONS)})"
-        )
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        raise MeshError(f"cannot write '{path}': directory '{parent}' does not exist")
+    check_output_path(path)
 
 
 def _tell_attributes(console: "Console", report) -> None:
@@ -315,6 +308,8 @@ def _add_fill_options(p: argparse.ArgumentParser) -> None:
                    help="fairing of the new vertices (default: auto, per hole triharmonic or biharmonic, whichever predicts "
                         "the mesh around the hole better; triharmonic: curvature-continuous; biharmonic: thin plate, "
                         "tangent-continuous)")
+    p.add_argument("--guide", default="fairing", choices=["fairing", "learned"],
+                   help="shape of the new vertices: the fairing alone (default) or moved to the learned completion")
     p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=True,
                    help="refine patches to the edge length of the mesh around each hole (default: on)")
     p.add_argument("--density", type=_positive_float, default=1.0, metavar="F",
@@ -338,7 +333,7 @@ def _fill_options(args) -> dict:
     return dict(method=args.method, max_hole_edges=args.max_hole_edges, max_hole_diameter=args.max_hole_diameter,
                 keep_borders=args.keep_borders, fair=args.fair, refine=args.refine, density=args.density,
                 clean_first=not args.no_clean, fill_pierced_loops=not args.keep_pierced, detail=args.detail,
-                eta=args.eta, detail_radius=args.detail_radius)
+                eta=args.eta, detail_radius=args.detail_radius, guide=args.guide)
 
 
 def _eta_list(text: str) -> tuple:
@@ -660,6 +655,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=int, default=0, metavar="K", help="number of the first mesh (default 0)")
     p.add_argument("--log", metavar="FILE", help="append one JSON line per failure and progress lines to FILE")
     p.set_defaults(func=cmd_soak)
+    from .learn.cli import add_commands as add_learn_commands  # `points` and `learn` (torch loaded when run)
+    add_learn_commands(sub, common)
     return parser
 
 

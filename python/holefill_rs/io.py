@@ -71,6 +71,7 @@ from __future__ import annotations
 import json
 import os
 import stat
+from pathlib import Path
 
 import numpy as np
 
@@ -401,6 +402,20 @@ def write_bytes_atomic(path, payload: bytes, *, durable: bool = True) -> None:
 def write_json(path, data: dict) -> None:
     """Write ``data`` as indented JSON to ``path`` atomically (the commands' reports)."""
     write_bytes_atomic(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
+
+
+def check_output_path(path) -> None:
+    """Refuse, before any work, an output path whose extension no writer knows or whose
+    directory does not exist (one-line :class:`MeshError`)."""
+    ext = Path(path).suffix.lower()
+    if ext not in SUPPORTED_EXTENSIONS:
+        raise MeshError(
+            f"cannot write '{path}': unknown extension '{ext or '(none)'}' "
+            f"(supported: {', '.join(SUPPORTED_EXTENSIONS)})"
+        )
+    parent = Path(path).resolve().parent
+    if not parent.is_dir():
+        raise MeshError(f"cannot write '{path}': directory '{parent}' does not exist")
 
 
 def _write_atomic(target: str, directory: str, payload: bytes, path, durable: bool = True) -> None:
