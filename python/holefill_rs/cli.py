@@ -661,6 +661,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_soak(args, console: Console) -> int:
+    """``holefill soak N``: :func:`holefill_rs.soak.main` on the parsed options."""
     from . import soak
 
     argv = [str(args.count), "--seed", str(args.seed), "--start", str(args.start)]

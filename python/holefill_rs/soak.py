@@ -106,6 +106,7 @@ def _remove_patch(rng: np.random.Generator, mesh: Mesh) -> Mesh:
 # ---------------------------------------------------------------- hostile kinds
 
 def random_holes(rng, size):
+    """A base mesh with a patch cut out (half the time) and a random share of up to 30 % of its faces removed."""
     mesh = _base(rng)
     mesh = _remove_patch(rng, mesh) if rng.random() < 0.5 else mesh
     return _remove_random(rng, mesh, rng.uniform(0.0, 0.3))
@@ -138,11 +139,13 @@ def near_duplicates(rng, size):
 
 
 def tiny_scale(rng, size):
+    """:func:`random_holes` scaled to coordinates of about 1e-9."""
     v, f = random_holes(rng, size)
     return v * 1e-9, f
 
 
 def huge_scale(rng, size):
+    """:func:`random_holes` scaled to about 1e9 and moved by up to 1e9."""
     v, f = random_holes(rng, size)
     return v * 1e9 + rng.uniform(-1e9, 1e9, 3), f
 
@@ -228,6 +231,7 @@ def zero_area_faces(rng, size):
 
 
 def single_face(rng, size):
+    """One triangle, at a random scale from 1e-9 to 1e9."""
     return rng.normal(0, 1, (3, 3)) * 10.0 ** rng.integers(-9, 10), np.array([[0, 1, 2]])
 
 
@@ -287,6 +291,7 @@ def _finite(v: np.ndarray) -> bool:
 
 
 def check_fill(mesh: Mesh) -> List[str]:
+    """What is wrong with :func:`~holefill_rs.fill_holes` on ``mesh`` (empty when every invariant holds or the input is refused in one line)."""
     try:
         # the fill cleans first (non-destructively, as the API and the command do by default)
         v, f = clean(mesh, non_destructive=True)[0]
@@ -319,6 +324,7 @@ def check_fill(mesh: Mesh) -> List[str]:
 
 
 def check_clean(mesh: Mesh) -> List[str]:
+    """What is wrong with :func:`~holefill_rs.clean` on ``mesh`` (empty when every invariant holds or the input is refused in one line)."""
     try:
         (cv, cf), _ = clean(mesh)
     except MeshError as exc:
@@ -338,6 +344,7 @@ def check_clean(mesh: Mesh) -> List[str]:
 
 
 def check_repair(mesh: Mesh) -> List[str]:
+    """What is wrong with :func:`~holefill_rs.repair` on ``mesh`` (empty when every invariant holds or the input is refused in one line)."""
     v, f = mesh
     try:
         (rv, rf), report = repair(mesh)
@@ -423,6 +430,7 @@ def soak(count: int, seed: int = 0, log=None, start: int = 0) -> dict:
 
 
 def main(argv: Optional[list] = None) -> int:
+    """``holefill soak N``: generates and checks N meshes; exit status 1 when one fails."""
     parser = argparse.ArgumentParser(prog="holefill soak", description=__doc__.split("\n\n")[0])
     parser.add_argument("count", type=int, help="number of meshes")
     parser.add_argument("--seed", type=int, default=0)

@@ -34,6 +34,7 @@ METHODS = ("input as is", "screened Poisson (pymeshlab)", "holefill mesh fill", 
 
 
 def chamfer(a: np.ndarray, b: np.ndarray) -> float:
+    """Chamfer distance of two point sets: the mean squared nearest-neighbour distance both ways, summed."""
     from .. import _core
 
     da = np.linalg.norm(a - b[_core.k_nearest(b, a, 1)[:, 0]], axis=1)
@@ -42,6 +43,7 @@ def chamfer(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def earth_movers(a: np.ndarray, b: np.ndarray) -> float:
+    """Exact earth mover's distance of two point sets of equal weights (optimal transport with POT, Euclidean cost)."""
     import ot
 
     cost = np.linalg.norm(a[:, None] - b[None], axis=2)
@@ -229,6 +231,7 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
 
 
 def main() -> None:
+    """``python -m holefill_rs.bench.learn``: the section "Learned completion" alone."""
     parser = argparse.ArgumentParser(description="the benchmark section 'Learned completion' alone")
     parser.add_argument("--models", default="../shared/data/models", help="the shared models (run from the repository root)")
     parser.add_argument("--quick", action="store_true")

@@ -97,12 +97,14 @@ class PointHole:
 
 @dataclass
 class PointFillReport:
+    """What :func:`fill_point_cloud` did: the sizes of the cloud before and after, the point spacing it measured, and one entry per hole found."""
     input_points: int
     output_points: int
     spacing: float
     holes: List[PointHole] = field(default_factory=list)
 
     def to_dict(self) -> dict:
+        """Plain JSON-ready dictionary (what ``holefill points --report`` writes)."""
         return asdict(self)
 
 

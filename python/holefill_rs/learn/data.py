@@ -130,10 +130,12 @@ class PatchSet:
     source: List[str]      # per patch, the model or generated shape it came from
 
     def save(self, path: Path) -> None:
+        """Writes the patches to ``path`` (compressed ``.npz``)."""
         np.savez_compressed(path, complete=self.complete, missing=self.missing, source=np.array(self.source))
 
     @classmethod
     def load(cls, path: Path) -> "PatchSet":
+        """The patches :meth:`save` wrote to ``path``."""
         with np.load(path) as z:
             return cls(z["complete"], z["missing"], [str(s) for s in z["source"]])
 

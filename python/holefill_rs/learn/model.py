@@ -32,6 +32,7 @@ class NetworkConfig:
     disc_width: int = 32      # the discriminator's widest per-point layer
 
     def to_dict(self) -> dict:
+        """Plain dictionary of the configuration (stored in checkpoints)."""
         return asdict(self)
 
 
@@ -81,6 +82,7 @@ class DenseEdgeBlock(nn.Module):
         self.out_channels = in_channels + growth * layers
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         index = knn_in_feature_space(features, self.knn)
         neighbours = _group(features, index)                             # (B, C, n, k)
         centre = features.unsqueeze(-1).expand_as(neighbours)
@@ -103,6 +105,7 @@ class UpUnit(nn.Module):
         self.mlp = _mlp([channels + 2, channels, channels])
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         b, c, n = features.shape
         repeated = features.repeat_interleave(self.ratio, dim=2)            # (B, C, r n)
         code = self.code.repeat(1, n).unsqueeze(0).expand(b, 2, n * self.ratio)
@@ -118,6 +121,7 @@ class DownUnit(nn.Module):
         self.mlp = _mlp([channels * ratio, channels, channels])
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         b, c, rn = features.shape
         n = rn // self.ratio
         grouped = features.reshape(b, c, n, self.ratio).permute(0, 3, 1, 2).reshape(b, self.ratio * c, n)
@@ -136,6 +140,7 @@ class SelfAttention(nn.Module):
         self.gamma = nn.Parameter(torch.zeros(1))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         q = self.query(x).transpose(1, 2)                     # (B, n, c')
         k = self.key(x)                                       # (B, c', n)
         weights = torch.softmax(q @ k / k.shape[1] ** 0.5, dim=-1)
@@ -166,6 +171,7 @@ class Generator(nn.Module):
         self.reconstruct = nn.Sequential(_mlp([c, 32]), nn.Conv1d(32, 3, 1))
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         x = points.transpose(1, 2)                                          # (B, 3, n)
         f = self.lift(x)
         levels = [f]
@@ -197,6 +203,7 @@ class Discriminator(nn.Module):
         self.score = nn.Sequential(nn.Linear(2 * w, w), nn.ReLU(inplace=True), nn.Linear(w, 1))
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
+        """The module applied to a batch of point features ``(batch, channels, points)``."""
         f = self.local(points.transpose(1, 2))
         g = f.max(-1, keepdim=True).values.expand_as(f)
         f = self.attention(self.fuse(torch.cat([f, g], 1)))

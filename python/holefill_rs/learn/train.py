@@ -117,6 +117,7 @@ class Trainer:
         self.iteration = 0
 
     def learning_rate(self) -> float:
+        """The learning rate at the current iteration: the initial one halved every ``lr_halving_every`` iterations, never below ``min_learning_rate``."""
         t = self.model.train
         return max(t.learning_rate * 0.5 ** (self.iteration // t.lr_halving_every), t.min_learning_rate)
 
