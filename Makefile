@@ -11,8 +11,8 @@ DOC_STAMP := $(VENV)/.doc-deps-installed
 # the Python API reference (`make doc`), generated, not committed
 PYDOC_DIR := target/doc-python
 PYDOC_MODULES := 'import importlib, pkgutil; names = ["holefill_rs"] + [m.name for m in pkgutil.walk_packages( \
-	importlib.import_module("holefill_rs").__path__, "holefill_rs.")]; print(" ".join(n for n in names if "." not in n \
-	or hasattr(importlib.import_module(n.rpartition(".")[0]), "__all__")))'
+	importlib.import_module("holefill_rs").__path__, "holefill_rs.")]; print(" ".join(n for n in names if n != "holefill_rs._core" and ("." not in n \
+	or n.rpartition(".")[2] not in getattr(importlib.import_module(n.rpartition(".")[0]), "__all__", [n.rpartition(".")[2]]))))'
 # the optional dependency group `bench` of pyproject.toml
 BENCH_DEPS := "pymeshlab>=2023.12" "pymeshfix>=0.17" "meshlib>=3.0" "cgal>=6.0" "pyvista>=0.43" "POT>=0.9" \
 	"matplotlib>=3.5" "scipy>=1.9"
@@ -104,7 +104,10 @@ $(DOC_STAMP): | $(DEPS_STAMP)
 
 ## doc: the Rust API docs (target/doc, rustdoc warnings as errors) and the Python API reference (target/doc-python) from
 ## the docstrings and the `_core.pyi` stub; a warning of pdoc fails it (-W error). pdoc is given
-## the package and every module whose package lists its names in __all__ (it hides those otherwise)
+## the package and every module whose package lists its names in __all__ (it hides those otherwise),
+## except a module whose name its package's __all__ gives to a function (detail.emd, detail.hks), and
+## except _core, whose functions are wrapped against panics (pdoc takes them for variables; its
+## documented view is the stub python/holefill_rs/_core.pyi)
 doc: $(BUILD_STAMP) $(DOC_STAMP)
 	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 	rm -rf $(PYDOC_DIR)
