@@ -96,7 +96,7 @@ def _models():
     from ..learn.complete import default_model
     from ..learn.train import load_model
 
-    su_path = Path(__file__).with_name("learn") / "sugan.pt"
+    su_path = Path(__file__).resolve().parents[1] / "learn" / "sugan.pt"  # holefill_rs/learn/
     return default_model(), (load_model(su_path) if su_path.exists() else None)
 
 
