@@ -225,7 +225,9 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
                     cells.append(f"**{text}**" if value == best[(label, ratio, metric)] else text)
             lines.append(f"| {method} | {label} | " + " | ".join(cells) + " |")
     lines += ["", f"Inference of the shipped model (`complete_patch`, {timing['threads']} torch thread, median wall "
-              "and CPU time): " + ", ".join(f"{v:.1f} ms for {k}" for k, v in timing.items() if k != "threads")
+              "and CPU time): " + "; ".join(
+                  f"{n} input points {timing[f'{n} points']:.1f} ms wall, {timing[f'{n} points, CPU time']:.1f} ms CPU"
+                  for n in (N // 2, N))
               + f". Section measured in {time.time() - start:.0f} s."]
     return lines
 
