@@ -1,8 +1,8 @@
 //! Limits: the memory guard of the readers refuses hostile headers and files above the
 //! limit with one line, before allocating.
 
-use holefill::io::{read_mesh, Format};
-use holefill::limits::{announced_counts, check_counts, parse_size};
+use holefill::io::{announced_counts, read_mesh, Format};
+use holefill::limits::{check_counts, parse_size};
 use holefill::Error;
 
 fn temp_file(name: &str, bytes: &[u8]) -> std::path::PathBuf {

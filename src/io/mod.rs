@@ -24,6 +24,7 @@
 //! assert_eq!(read_mesh_from_bytes(&ply, Format::Ply).unwrap(), file);
 //! ```
 
+mod announced;
 mod column;
 mod obj;
 mod off;
@@ -34,6 +35,7 @@ mod text;
 use std::io::Write;
 use std::path::Path;
 
+pub use announced::announced_counts;
 pub use column::{Column, ScalarType};
 
 use crate::error::{Error, Result};
@@ -249,7 +251,7 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
     let data = std::fs::read(path).map_err(|e| file_error("read", path, os_reason(&e)))?;
     // counts the file cannot hold (a record takes a byte at least) are the reader's to
     // refuse, as truncated; counts it can hold must fit the memory
-    let (vertices, faces) = crate::limits::announced_counts(&data, format);
+    let (vertices, faces) = announced::announced_counts(&data, format);
     if vertices.saturating_add(faces) <= data.len() as u64 {
         crate::limits::check_counts(vertices, faces, data.len() as u64, limit).map_err(|e| file_error("read", path, e))?;
     }
