@@ -123,10 +123,10 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
         dense = sample_surface(vertices, faces, 300_000, rng)
         for ratio in missing:
             for complete in patches_of_surface(dense, patches, N, rng):
-                missing = hole_mask(complete, ratio, rng)
-                holed = complete[~missing]
-                centre = complete[missing].mean(0)
-                radius = float(np.linalg.norm(complete[missing] - centre, axis=1).max())
+                in_hole = hole_mask(complete, ratio, rng)
+                holed = complete[~in_hole]
+                centre = complete[in_hole].mean(0)
+                radius = float(np.linalg.norm(complete[in_hole] - centre, axis=1).max())
                 _, c0, s0 = normalise(complete)
                 unit = lambda p: (p - c0) / s0  # noqa: E731
                 subset = holed
@@ -189,8 +189,9 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
         return lines + [f"Skipped: {exc.name} is not installed (`pip install \"holefill[learn,bench]\"`)."]
     start = time.time()
     patches = 1 if quick else 3
-    if results is None:
-        results = run(models_dir, patches=patches, log=log)
+    if results is None:  # the quick profile: one patch of the first held-out model at 10 % missing
+        results = (run(models_dir, patches=1, log=log, held_out=HELD_OUT[:1], missing=(0.10,)) if quick
+                   else run(models_dir, patches=patches, log=log))
     else:
         patches = max(len(r["cd"]) for r in results.values()) // len(HELD_OUT)
     timing = inference_ms()
@@ -205,6 +206,8 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
         "| method | input | " + " | ".join(f"CD {m:.0%} | EMD {m:.0%}" for m in MISSING) + " |",
         "|---|---|" + "---:|---:|" * len(MISSING),
     ]
+    if quick:
+        lines[-3:-2] = ["", f"Quick profile: one patch of {HELD_OUT[0]} at 10 % missing only (the other cells are -).", ""]
     best = {}
     for (method, label, ratio), row in results.items():
         for metric in ("cd", "emd"):
