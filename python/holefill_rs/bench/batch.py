@@ -148,7 +148,7 @@ def _shared_models_run(root: Path, log: Callable[[str], None]) -> Optional[dict]
     from ..io import load_mesh
     from .meshes import default_models_dir
 
-    models = sorted(p for p in default_models_dir().glob("*.obj")) if default_models_dir().is_dir() else []
+    models = sorted(default_models_dir().glob("*.obj"))  # none when the folder is absent
     if not models:
         log("shared models not found: the shared-models run is left out")
         return None
@@ -225,8 +225,9 @@ def markdown(n: dict, command: str) -> str:
     else:
         lines += [
             f"The {shared['files']} shared models ({', '.join(shared['names'])}; {shared['faces']:,} faces in all), "
-            f"each filled and saved (the batch's fixed cost of about {n['fixed']:.1f} s is included: on a dozen files it "
-            f"outweighs the workers' gain):",
+            f"each filled and saved (the batch's fixed cost of about {n['fixed']:.1f} s is included"
+            + (": on these few files the second worker did not pay for it" if shared["pool2"] >= shared["pool1"] else "")
+            + "):",
             "",
             "| run | wall (s) |",
             "|---|---|",
