@@ -65,12 +65,17 @@ def local_extrema(adjacency, t: np.ndarray):
 class BiharmonicInterpolator:
     """Biharmonic interpolation on a mesh: the ``u`` minimising ``uᵀ L M⁻¹ L u`` with
     ``u = values`` at the constrained vertices (the envelope of Algorithm 2), solved on the
-    free block by conjugate gradients with a Jacobi preconditioner to a relative residual
-    of 1e-10 — on armadillo's 25k vertices 0.2 to 1 s of CPU against 20 s for a sparse LU
-    of the same system (its fill-in is that of the 2-ring), with solutions agreeing to
-    1e-8; a sparse LU only where CG does not converge. A tiny mass term keeps a component
-    without constraints solvable."""
+    free block. Up to :data:`DIRECT_LIMIT` free vertices by a sparse LU (SuperLU, minimum
+    degree on ``AᵀA``), whose cost does not depend on how few extrema there are; above it
+    by conjugate gradients with a Jacobi preconditioner to a relative residual of 1e-10,
+    whose iterations grow as the extrema thin out but whose memory stays linear (the LU's
+    fill-in is that of the 2-ring: 20 s on armadillo's whole 25k vertices). Measured on
+    armadillo's 1 % hole (3,358 vertices): the 12 envelopes of 3 IMFs took 0.94 s of CPU by
+    CG (0.02 s with 400 extrema, 0.18 s with 45) and 0.3 s by LU, the solutions agreeing to
+    2e-9. A tiny mass term keeps a component without constraints solvable."""
 
+    #: free vertices up to which the envelope is solved by a sparse LU
+    DIRECT_LIMIT = 20_000
     #: CG iterations before the LU fallback
     MAX_ITERATIONS = 20000
 
@@ -96,6 +101,9 @@ class BiharmonicInterpolator:
         rhs = -(q_free[:, constrained] @ values[constrained])
         if not np.any(rhs):
             out[free] = 0.0
+            return out
+        if a.shape[0] <= self.DIRECT_LIMIT:
+            out[free] = splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(rhs)
             return out
         diagonal = a.diagonal()
         jacobi = LinearOperator(a.shape, matvec=lambda y: y / diagonal, dtype=np.float64)

@@ -83,7 +83,10 @@ def farthest_point_centres(points: np.ndarray, cover: float, limit: int) -> np.n
 def _thinned(points: np.ndarray, indices: np.ndarray, spacing: float) -> np.ndarray:
     """One of ``indices`` per cube of side ``spacing``."""
     cells = np.floor(points[indices] / spacing).astype(np.int64)
-    _, first = np.unique(cells, axis=0, return_index=True)
+    cells -= cells.min(0)
+    span = cells.max(0) + 1
+    keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]  # one integer per cube
+    _, first = np.unique(keys, return_index=True)
     return indices[np.sort(first)]
 
 
