@@ -14,6 +14,7 @@ prints it for a subset.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 from typing import Callable, List, Optional, Sequence
@@ -23,17 +24,27 @@ import numpy as np
 MODELS = ("armadillo", "stanford-bunny")
 RATIOS = (0.005, 0.01, 0.02)
 PEERS = ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely")
+#: the closed bunny with each triangle split into four (141k vertices): the size test, one 1 % hole
+LARGE = "stanford-bunny-subdivided"
+LARGE_RATIOS = (0.01,)
 STAGES = ("hks", "search", "emd", "transfer", "reconstruct", "validate")
 
 
 def load(name: str, models: Path):
     """``(vertices, faces)`` of a shared model welded by position; the bunny with its scan
-    holes closed by the default fill; ``relief`` the generated bumpy torus."""
+    holes closed by the default fill; ``relief`` the generated bumpy torus; :data:`LARGE`
+    the closed bunny subdivided once."""
     from .. import api, evaluate, io
     from ..detail.relief import bumpy_torus
 
     if name == "relief":
         return bumpy_torus()
+    if name == LARGE:
+        import trimesh
+
+        v, f = load("stanford-bunny", models)
+        sub = trimesh.Trimesh(v, f, process=False).subdivide()  # each triangle into four
+        return np.asarray(sub.vertices, dtype=np.float64), np.asarray(sub.faces, dtype=np.int64)
     v, f = io.load_mesh(str(models / f"{name}.obj"))[:2]
     v, f = evaluate.weld(v, f)
     if name == "stanford-bunny":
@@ -68,7 +79,9 @@ def measure_case(name: str, v: np.ndarray, f: np.ndarray, ratio: float, peers: S
     row["tools"]["holefill (smooth)"] = {**metrics(ov, of), "seconds": smooth.last_seconds}
     ov, of, wall, cpu, entries = _detail_fill(hv, hfaces)
     stages = {s: sum(e.get("seconds", {}).get(s, 0.0) for e in entries) for s in STAGES}
+    stage_cpu = {s: sum(e.get("cpu_seconds", {}).get(s, 0.0) for e in entries) for s in STAGES}
     row["tools"]["holefill detail"] = {**metrics(ov, of), "seconds": wall, "cpu_seconds": cpu, "stages": stages,
+                                       "stage_cpu": stage_cpu, "load": os.getloadavg()[0],
                                        "status": ", ".join(e["status"] for e in entries) or "-",
                                        "reasons": [e["reason"] for e in entries if e.get("reason")]}
     for peer in peers:
@@ -98,7 +111,7 @@ def report_lines(rows: List[dict]) -> List[str]:
              "(two-sided, mesh units) and normal deviation (degrees) of the new faces against the removed ones. "
              "`holefill detail` is `fill_holes(detail=True)` (EMD of the mean curvature, HKS patch matching, "
              "eta = 1,1,1); its time is the whole fill with detail, wall and CPU (the CPU time is the one to compare "
-             "on a shared machine), then per stage (wall).", "",
+             "on a shared machine), then per stage.", "",
              "| model | hole | tool | Chamfer | normal dev. | seconds |", "|---|---|---|---|---|---|"]
     for row in rows:
         for tool, r in row["tools"].items():
@@ -109,28 +122,32 @@ def report_lines(rows: List[dict]) -> List[str]:
             secs = _fmt(r["seconds"], 3) + (f" (CPU {_fmt(r['cpu_seconds'], 3)})" if "cpu_seconds" in r else "")
             lines.append(f"| {row['model']} | {100 * row['ratio']:g} % | {tool} | {_fmt(r['chamfer'])} | "
                          f"{_fmt(r['normal_deviation_deg'], 3)} | {secs} |")
-    lines += ["", "Stages of the detail recovery (wall seconds):", "",
-              "| model | hole | vertices | status | " + " | ".join(STAGES) + " |",
-              "|---|---|---|---|" + "---|" * len(STAGES)]
+    lines += ["", "Stages of the detail recovery, CPU seconds (wall seconds), and the 1-minute load average of "
+              "the machine when the case ended:", "",
+              "| model | hole | vertices | status | " + " | ".join(STAGES) + " | load |",
+              "|---|---|---|---|" + "---|" * len(STAGES) + "---|"]
     for row in rows:
         r = row["tools"]["holefill detail"]
         lines.append(f"| {row['model']} | {100 * row['ratio']:g} % | {row['vertices']} | {r['status']} | "
-                     + " | ".join(_fmt(r["stages"][s], 3) for s in STAGES) + " |")
+                     + " | ".join(f"{_fmt(r['stage_cpu'][s], 3)} ({_fmt(r['stages'][s], 3)})" for s in STAGES)
+                     + f" | {r['load']:.1f} |")
     return lines
 
 
 def section(models_dir: Path, log: Callable = print, *, quick: bool = False, models: Optional[Sequence[str]] = None,
             ratios: Optional[Sequence[float]] = None, relief: bool = True) -> List[str]:
-    """Runs the cases (quick: armadillo and the relief at 1 %) and returns the Markdown."""
-    models = list(models if models is not None else (("armadillo",) if quick else MODELS))
-    ratios = list(ratios if ratios is not None else ((0.01,) if quick else RATIOS))
+    """Runs the cases (quick: armadillo and the relief at 1 %; in full also :data:`LARGE` at
+    :data:`LARGE_RATIOS`) and returns the Markdown."""
+    models = list(models if models is not None else (("armadillo",) if quick else MODELS + (LARGE,)))
     rows = []
     for name in models + (["relief"] if relief else []):
-        if name != "relief" and not (Path(models_dir) / f"{name}.obj").is_file():
-            log(f"  detail: {name} skipped (not in {models_dir})")
+        file = "stanford-bunny" if name == LARGE else name
+        if name != "relief" and not (Path(models_dir) / f"{file}.obj").is_file():
+            log(f"  detail: {name} skipped ({file}.obj not in {models_dir})")
             continue
         v, f = load(name, Path(models_dir))
-        for ratio in ratios:
+        default = LARGE_RATIOS if name == LARGE else ((0.01,) if quick else RATIOS)
+        for ratio in (ratios if ratios is not None else default):
             rows.append(measure_case(name, v, f, ratio, PEERS, log))
     return report_lines(rows)
 
@@ -141,12 +158,14 @@ def main(argv=None) -> None:
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--models-dir", default=str(default_models_dir()))
-    p.add_argument("--models", default=",".join(MODELS))
-    p.add_argument("--ratios", default=",".join(map(str, RATIOS)))
+    p.add_argument("--models", default=",".join(MODELS + (LARGE,)))
+    p.add_argument("--ratios", default=None, help=f"default {','.join(map(str, RATIOS))} ({LARGE}: "
+                   f"{','.join(map(str, LARGE_RATIOS))})")
     p.add_argument("--no-relief", action="store_true")
     a = p.parse_args(argv)
     lines = section(Path(a.models_dir), models=[m for m in a.models.split(",") if m],
-                    ratios=[float(r) for r in a.ratios.split(",")], relief=not a.no_relief)
+                    ratios=None if a.ratios is None else [float(r) for r in a.ratios.split(",")],
+                    relief=not a.no_relief)
     print("\n".join(lines))
 
 

@@ -12,6 +12,7 @@ The decomposition stops after ``imfs`` IMFs, or earlier when the residue has few
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -68,14 +69,16 @@ class BiharmonicInterpolator:
     free block. Up to :data:`DIRECT_LIMIT` free vertices by a sparse LU (SuperLU, minimum
     degree on ``AᵀA``), whose cost does not depend on how few extrema there are; above it
     by conjugate gradients with a Jacobi preconditioner to a relative residual of 1e-10,
-    whose iterations grow as the extrema thin out but whose memory stays linear (the LU's
-    fill-in is that of the 2-ring: 20 s on armadillo's whole 25k vertices). Measured on
-    armadillo's 1 % hole (3,358 vertices): the 12 envelopes of 3 IMFs took 0.94 s of CPU by
-    CG (0.02 s with 400 extrema, 0.18 s with 45) and 0.3 s by LU, the solutions agreeing to
-    2e-9. A tiny mass term keeps a component without constraints solvable."""
+    started from ``start`` (the previous sift's envelope), whose iterations grow as the
+    extrema thin out but whose cost grows linearly with the size (the LU's fill-in is that
+    of the 2-ring). Measured, the 12 envelopes of 3 IMFs: on armadillo's 1 % hole (3,358
+    vertices) 0.94 s of CPU by CG and 0.3 s by LU; on a 1 % hole in a 141k-vertex mesh
+    (30,877 vertices) 16 s by CG and 63 s by LU (2-8 s each); the solutions agree to
+    5e-9. A tiny mass term keeps a component without constraints solvable."""
 
-    #: free vertices up to which the envelope is solved by a sparse LU
-    DIRECT_LIMIT = 20_000
+    #: free vertices up to which the envelope is solved by a sparse LU (between the two
+    #: sizes measured above)
+    DIRECT_LIMIT = 10_000
     #: CG iterations before the LU fallback
     MAX_ITERATIONS = 20000
 
@@ -89,7 +92,7 @@ class BiharmonicInterpolator:
         scale = abs(self.q.diagonal()).mean() if self.q.nnz else 1.0
         self.regulariser = sparse.diags(mass / mass.mean() * scale * 1e-12).tocsr()
 
-    def __call__(self, constrained: np.ndarray, values: np.ndarray) -> np.ndarray:
+    def __call__(self, constrained: np.ndarray, values: np.ndarray, start: Optional[np.ndarray] = None) -> np.ndarray:
         from scipy.sparse.linalg import LinearOperator, cg, splu
 
         free = ~constrained
@@ -107,8 +110,11 @@ class BiharmonicInterpolator:
             return out
         diagonal = a.diagonal()
         jacobi = LinearOperator(a.shape, matvec=lambda y: y / diagonal, dtype=np.float64)
-        start = np.full(int(free.sum()), values[constrained].mean() if constrained.any() else 0.0)
-        solution, info = cg(a, rhs, x0=start, rtol=1e-10, maxiter=self.MAX_ITERATIONS, M=jacobi)
+        if start is None:
+            first = np.full(int(free.sum()), values[constrained].mean() if constrained.any() else 0.0)
+        else:
+            first = np.asarray(start, dtype=np.float64)[free]
+        solution, info = cg(a, rhs, x0=first, rtol=1e-10, maxiter=self.MAX_ITERATIONS, M=jacobi)
         if info != 0:
             solution = splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(rhs)
         out[free] = solution
@@ -150,11 +156,13 @@ def emd(mesh, signal=None, imfs: int = 3, *, sd_threshold: float = SD_THRESHOLD,
             break
         t = residue.copy()
         k = 0
+        upper = lower = None
         while k < max_sifts:
             maxima, minima = local_extrema(adjacency, t)
             if maxima.sum() < min_extrema or minima.sum() < min_extrema:
                 break
-            mean = 0.5 * (envelope(maxima, t) + envelope(minima, t))
+            upper, lower = envelope(maxima, t, upper), envelope(minima, t, lower)
+            mean = 0.5 * (upper + lower)
             sd = float(np.sum(mean ** 2) / max(np.sum(t ** 2), 1e-300))
             t = t - mean
             k += 1

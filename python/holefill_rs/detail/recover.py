@@ -116,7 +116,8 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
     (the same for every target patch), ``alignment_error`` (RMS over the matched patches),
     ``target_patches``, ``candidates``, ``prediction_gain`` (how much better than no detail
     the transfer predicts the known surface around the region: at or below 0 the smooth
-    patch stays) and ``seconds`` per stage.
+    patch stays), and ``seconds`` and ``cpu_seconds`` (the process's CPU time, the one to
+    compare on a shared machine) per stage.
 
     ``eta`` weights the IMFs (eq. 13; ``(1, 1, 1)`` transfers them as found, larger values
     enhance, smaller smooth), ``radius`` overrides r1, ``imfs`` is the number of IMFs and
@@ -135,9 +136,9 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
     unknown = np.zeros(n, dtype=bool)
     for _, idx in regions:
         unknown[idx] = True
-    clock = time.perf_counter()
+    hks_clock = _StageClock({}, {})
     signature = hks((vertices, faces), k=eigenpairs)
-    hks_seconds = time.perf_counter() - clock
+    hks_clock.stop("hks")
     areas = signal_areas(vertices, faces)
     signal = mean_curvature_density((vertices, faces))
     normals = _core.vertex_normals(vertices, faces)
@@ -146,22 +147,41 @@ def recover_detail(mesh, region, *, eta=(1.0, 1.0, 1.0), radius: Optional[float]
     reports = []
     for hole, idx in regions:
         reports.append(_recover_region(out, faces, hole, idx, unknown, signature.values, signal, normals, areas,
-                                       intersections_before, eta, radius, imfs, hks_seconds))
+                                       intersections_before, eta, radius, imfs, hks_clock))
     return like(mesh, out, faces), reports
 
 
+class _StageClock:
+    """Wall and CPU seconds per stage, written into the ``seconds`` and ``cpu_seconds``
+    dictionaries of a report: :meth:`stop` ends the stage begun by the last :meth:`start`
+    (or the clock's creation)."""
+
+    def __init__(self, seconds: dict, cpu_seconds: dict):
+        self.seconds, self.cpu_seconds = seconds, cpu_seconds
+        self.start()
+
+    def start(self) -> None:
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def stop(self, stage: str) -> None:
+        self.seconds[stage] = round(time.perf_counter() - self.wall, 4)
+        self.cpu_seconds[stage] = round(time.process_time() - self.cpu, 4)
+
+
 def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, normals, areas, intersections_before,
-                    eta, radius, imfs, hks_seconds) -> dict:
+                    eta, radius, imfs, hks_clock) -> dict:
     """Recovers one region in place in ``out`` (or leaves it) and returns its report."""
     from scipy.spatial import cKDTree
 
     n = len(out)
-    seconds = {"hks": round(hks_seconds, 4)}
+    clock = _StageClock(dict(hks_clock.seconds), dict(hks_clock.cpu_seconds))
+    seconds = clock.seconds
     report = {"hole": hole, "vertices": int(len(region_idx)), "status": "kept_smooth", "reason": None,
               "radius": None, "imfs": 0, "sifts": [], "target_centre": None, "source_centre": None,
               "source_centres": [], "alignment_error": None, "prediction_gain": None,
-              "target_patches": 0, "candidates": 0, "seconds": seconds}
-    clock = time.perf_counter()
+              "target_patches": 0, "candidates": 0, "seconds": seconds,
+              "cpu_seconds": clock.cpu_seconds}
+    clock.start()
     r1 = float(radius) if radius is not None else patch_radius(out, faces, region_idx, unknown)
     report["radius"] = r1
     mask = np.zeros(n, dtype=bool)
@@ -171,7 +191,7 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     fit = ~unknown
     fit[held_out] = False  # the alignment does not see the band its prediction is checked on
     matches, eligible = find_similar_patches(out, normals, hks_values, mask, fit, r1, neighbours)
-    seconds["search"] = round(time.perf_counter() - clock, 4)
+    clock.stop("search")
     if not matches:
         report["reason"] = "no source patch: no known surface at least 2 r1 away from the region"
         return report
@@ -182,7 +202,7 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     report["source_centres"] = [m.source_centre.tolist() for m in matches]
     report["alignment_error"] = float(np.sqrt(np.mean([m.error for m in matches])))
 
-    clock = time.perf_counter()
+    clock.start()
     # the signal is transferred to the region and the fixed ring around it, whose umbrella
     # rows see the region's positions too (eq. 11 over the region's rows and the ring's)
     ring = np.unique(faces[mask[faces].any(1)])
@@ -191,12 +211,12 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     dist, _ = cKDTree(out[used]).query(out, distance_upper_bound=EMD_MARGIN * r1)
     sub_faces, sub_idx = _submesh(faces, np.isfinite(dist))
     decomposition = emd((out[sub_idx], sub_faces), signal[sub_idx], imfs)
-    seconds["emd"] = round(time.perf_counter() - clock, 4)
+    clock.stop("emd")
     report["imfs"] = int(len(decomposition.imfs))
     report["sifts"] = [int(s) for s in decomposition.sifts]
     report["emd_vertices"] = int(len(sub_idx))
 
-    clock = time.perf_counter()
+    clock.start()
     full_imfs = np.zeros((len(decomposition.imfs), n))
     full_imfs[:, sub_idx] = decomposition.imfs
     full_residue = np.zeros(n)
@@ -206,19 +226,19 @@ def _recover_region(out, faces, hole, region_idx, unknown, hks_values, signal, n
     change[ring] = (new_signal[ring] - signal[ring]) * areas[ring]
     gain = _prediction_gain(out, held_out, matches, eligible, r1, full_imfs, eta)
     report["prediction_gain"] = gain
-    seconds["transfer"] = round(time.perf_counter() - clock, 4)
+    clock.stop("transfer")
     if not gain > 0:
         report["reason"] = (f"the source's detail does not predict the known surface around the hole "
                             f"(gain {gain:.2f}, must be > 0)")
         return report
 
-    clock = time.perf_counter()
+    clock.start()
     detailed = reconstruct(out, faces, mask, change, normals)
-    seconds["reconstruct"] = round(time.perf_counter() - clock, 4)
+    clock.stop("reconstruct")
 
-    clock = time.perf_counter()
+    clock.start()
     reason = _validation_failure(out, detailed, faces, mask, intersections_before)
-    seconds["validate"] = round(time.perf_counter() - clock, 4)
+    clock.stop("validate")
     if reason is not None:
         report["reason"] = reason
         return report

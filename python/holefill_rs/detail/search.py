@@ -109,34 +109,39 @@ def _members(tree, points: np.ndarray, centres: np.ndarray, radius: float, n: in
 
 
 def _rodrigues(w: np.ndarray) -> np.ndarray:
-    angle = np.linalg.norm(w)
-    if angle < 1e-15:
-        return np.eye(3)
-    k = w / angle
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * kx @ kx
+    """The rotations ``(S, 3, 3)`` of the rotation vectors ``w`` ``(S, 3)``."""
+    angle = np.linalg.norm(w, axis=1)
+    k = w / np.where(angle > 1e-15, angle, 1.0)[:, None]
+    kx = np.zeros((len(w), 3, 3))
+    kx[:, 0, 1], kx[:, 0, 2], kx[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    kx[:, 1, 0], kx[:, 2, 0], kx[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    return np.eye(3) + np.sin(angle)[:, None, None] * kx + (1 - np.cos(angle))[:, None, None] * (kx @ kx)
 
 
 def _icp(x: np.ndarray, r: np.ndarray, t: np.ndarray, source_tree, source_points: np.ndarray,
          source_normals: np.ndarray, iterations: int):
-    """ICP of ``x`` onto the source points from ``(r, t)``: point-to-plane steps (Chen &
-    Medioni 1992, linearised rotation), which slide along near-symmetric surfaces far
-    faster than point-to-point ones; returns ``(r, t, mean squared closest distance)``
-    — eq. 7 with the closest points as the matches."""
+    """ICP of ``x`` ``(m, 3)`` onto the source points from each of the ``S`` starts
+    ``(r (S, 3, 3), t (S, 3))`` at once: point-to-plane steps (Chen & Medioni 1992,
+    linearised rotation), which slide along near-symmetric surfaces far faster than
+    point-to-point ones; returns ``(r, t, mean squared closest distance (S,))`` — eq. 7
+    with the closest points as the matches. The starts share each iteration's closest-point
+    query and 6×6 solves: on a 141k-vertex mesh's 2,322 alignments 18.7 s of CPU one by one."""
+    count = len(r)
     for _ in range(iterations):
-        moved = x @ r.T + t
-        _, idx = source_tree.query(moved)
-        y, nrm = source_points[idx], source_normals[idx]
-        jac = np.c_[np.cross(moved, nrm), nrm]
-        residual = np.einsum("ij,ij->i", moved - y, nrm)
-        jtj = jac.T @ jac
-        step = np.linalg.solve(jtj + 1e-12 * np.trace(jtj) * np.eye(6), -jac.T @ residual)
-        rot = _rodrigues(step[:3])
-        r, t = rot @ r, rot @ t + step[3:]
-        if np.linalg.norm(step) < 1e-9:
+        moved = np.einsum("sij,mj->smi", r, x) + t[:, None, :]
+        _, idx = source_tree.query(moved.reshape(-1, 3))
+        y, nrm = source_points[idx].reshape(moved.shape), source_normals[idx].reshape(moved.shape)
+        jac = np.concatenate([np.cross(moved, nrm), nrm], axis=2)
+        residual = np.einsum("smi,smi->sm", moved - y, nrm)
+        jtj = np.einsum("smi,smj->sij", jac, jac)
+        damping = 1e-12 * np.trace(jtj, axis1=1, axis2=2)[:, None, None] * np.eye(6)
+        step = np.linalg.solve(jtj + damping, -np.einsum("smi,sm->si", jac, residual)[:, :, None])[:, :, 0]
+        rot = _rodrigues(step[:, :3])
+        r, t = rot @ r, np.einsum("sij,sj->si", rot, t) + step[:, 3:]
+        if np.linalg.norm(step, axis=1).max() < 1e-9:
             break
-    dist, _ = source_tree.query(x @ r.T + t)
-    return r, t, float(np.mean(dist ** 2))
+    dist, _ = source_tree.query((np.einsum("sij,mj->smi", r, x) + t[:, None, :]).reshape(-1, 3))
+    return r, t, np.mean(dist.reshape(count, len(x)) ** 2, axis=1)
 
 
 def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: np.ndarray, region: np.ndarray,
@@ -194,7 +199,7 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
         x = vertices[known_ball[::step]]
         x_hks = hks_match[known_ball[::step]]
         t_centroid, t_normal = vertices[ball].mean(0), _unit(normals[ball].sum(0))
-        best = None
+        rotations, translations = [], []
         for j in sorted(chosen[i]):
             src = np.asarray(balls_src[j], dtype=np.int64)
             src = src[eligible[src]]
@@ -204,16 +209,18 @@ def find_similar_patches(vertices: np.ndarray, normals: np.ndarray, hks_values: 
             sample = src[:: max(1, len(src) // MATCH_POINTS)]
             s_hks = hks_match[sample]
             near = np.argmin((s_hks ** 2).sum(1)[None, :] - 2.0 * x_hks @ s_hks.T, axis=1)
-            starts = [kabsch(x, vertices[sample[near]])]
+            r, t = kabsch(x, vertices[sample[near]])
             rot = _rotation_between(t_normal, _unit(normals[src].sum(0)))
-            starts.append((rot, vertices[src].mean(0) - rot @ t_centroid))
-            for r, t in starts:
-                r, t, err = _icp(x[::2], r, t, source_tree, source_points, source_normals, SCREEN_ITERATIONS)
-                if best is None or err < best[2]:
-                    best = (r, t, err)
-        if best is None:
+            rotations += [r, rot]
+            translations += [t, vertices[src].mean(0) - rot @ t_centroid]
+        if not rotations:
             continue
-        r, t, err = _icp(x, best[0], best[1], source_tree, source_points, source_normals, ICP_ITERATIONS)
+        r, t, err = _icp(x[::2], np.array(rotations), np.array(translations), source_tree, source_points,
+                         source_normals, SCREEN_ITERATIONS)
+        best = int(np.argmin(err))
+        r, t, err = _icp(x, r[best:best + 1], t[best:best + 1], source_tree, source_points, source_normals,
+                         ICP_ITERATIONS)
+        r, t, err = r[0], t[0], float(err[0])
         matches.append(Match(int(centre), r, t, err, r @ vertices[centre] + t, len(chosen[i])))
     return matches, eligible
 
