@@ -15,9 +15,14 @@ from ..operators import laplacian, mass_matrix
 from ..errors import MeshError
 
 #: eigenpairs and times by default. The paper takes k = 300; ARPACK's time grows with k
-#: and the size (README "Detail recovery" has the measurements): 100 keeps one hole in
-#: armadillo (25k vertices) within 10 s, and above LARGE_MESH vertices LARGE_MESH_EIGENPAIRS
-#: keep a 141k-vertex model within a minute.
+#: and the size: on armadillo (25k vertices) 3.1-3.6 s of CPU for 100, 19 s for 300. What
+#: 300 changes there: within the times of k = 100 the signature differs by 1e-4 (relative,
+#: at the smallest time, the most affected); it adds times down to a third of the
+#: smallest; on the 1 % hole of the benchmark the same five winning sources (two moved by
+#: 0.05 units), alignment error 0.8118 against 0.8120, Chamfer without the check 0.54601
+#: against 0.54603, and the check of the prediction on the edge either way (gain -0.006
+#: against +0.001). 100 keeps one hole in armadillo within 10 s; above LARGE_MESH
+#: vertices LARGE_MESH_EIGENPAIRS keep a 141k-vertex model within a minute.
 EIGENPAIRS = 100
 LARGE_MESH = 50_000
 LARGE_MESH_EIGENPAIRS = 50
