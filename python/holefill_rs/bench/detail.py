@@ -78,8 +78,9 @@ def measure_case(name: str, v: np.ndarray, f: np.ndarray, ratio: float, peers: S
     ov, of = smooth.fill(hv, hfaces)
     row["tools"]["holefill (smooth)"] = {**metrics(ov, of), "seconds": smooth.last_seconds}
     ov, of, wall, cpu, entries = _detail_fill(hv, hfaces)
-    stages = {s: sum(e.get("seconds", {}).get(s, 0.0) for e in entries) for s in STAGES}
-    stage_cpu = {s: sum(e.get("cpu_seconds", {}).get(s, 0.0) for e in entries) for s in STAGES}
+    ran = [s for s in STAGES if any(s in e.get("seconds", {}) for e in entries)]  # a kept patch skips the last ones
+    stages = {s: sum(e.get("seconds", {}).get(s, 0.0) for e in entries) if s in ran else None for s in STAGES}
+    stage_cpu = {s: sum(e.get("cpu_seconds", {}).get(s, 0.0) for e in entries) if s in ran else None for s in STAGES}
     row["tools"]["holefill detail"] = {**metrics(ov, of), "seconds": wall, "cpu_seconds": cpu, "stages": stages,
                                        "stage_cpu": stage_cpu, "load": os.getloadavg()[0],
                                        "status": ", ".join(e["status"] for e in entries) or "-",
@@ -129,7 +130,8 @@ def report_lines(rows: List[dict]) -> List[str]:
     for row in rows:
         r = row["tools"]["holefill detail"]
         lines.append(f"| {row['model']} | {100 * row['ratio']:g} % | {row['vertices']} | {r['status']} | "
-                     + " | ".join(f"{_fmt(r['stage_cpu'][s], 3)} ({_fmt(r['stages'][s], 3)})" for s in STAGES)
+                     + " | ".join("-" if r["stages"][s] is None else f"{_fmt(r['stage_cpu'][s], 3)} ({_fmt(r['stages'][s], 3)})"
+                                  for s in STAGES)
                      + f" | {r['load']:.1f} |")
     return lines
 
