@@ -134,6 +134,10 @@ def test_detail_recovers_a_regular_relief_from_a_true_twin():
     check_fill_keeps_the_input((holed_v, holed_f), (dv, df), report)
     entry = report.holes[0].detail
     assert entry["status"] == "recovered", entry
+    # every stage reports its wall and its CPU seconds
+    assert set(entry["cpu_seconds"]) == set(entry["seconds"]) == {"hks", "search", "emd", "transfer", "reconstruct",
+                                                                  "validate"}
+    assert all(t >= 0 for t in entry["cpu_seconds"].values())
     smooth = chamfer(sv[sf[len(holed_f):]], truth)
     detailed = chamfer(dv[df[len(holed_f):]], truth)
     assert detailed <= 0.6 * smooth, (smooth, detailed)
