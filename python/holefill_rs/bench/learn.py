@@ -101,8 +101,11 @@ def _models():
 
 
 def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print,
-        held_out=HELD_OUT, missing=MISSING) -> Dict:
-    """Measures every method on ``patches`` patches per held-out model and missing ratio."""
+        held_out=HELD_OUT, missing=MISSING, methods=METHODS) -> Dict:
+    """Measures ``methods`` on ``patches`` patches per held-out model and missing ratio. The
+    patches, holes and inputs depend only on ``seed``, ``held_out`` and ``missing`` (the
+    sampling of the Poisson and mesh-fill surfaces draws from a second generator), so runs
+    of different ``methods`` measure the same patches and can be merged."""
     import holefill_rs as hf
     from ..learn.complete import complete_patch
     from ..learn.data import hole_mask, normalise, patches_of_surface, sample_surface
@@ -112,6 +115,7 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
     torch.set_num_threads(1)  # on the shared 2-core machine more threads are many times slower
     mu, su = _models()
     rng = np.random.default_rng(seed)
+    sampling = np.random.default_rng(seed + 1)
     results: Dict = {}
     for name in held_out:
         path = models_dir / f"{name}.obj"
@@ -133,13 +137,17 @@ def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], 
                 for label, div in INPUTS:
                     subset = subset[rng.choice(len(subset), N // div, replace=False)]
                     outputs = {"input as is": subset}
-                    outputs["screened Poisson (pymeshlab)"] = _poisson(subset, radius, 2 * len(subset), rng)
-                    filled = _mesh_fill(vertices, faces, centre, radius, subset, radius, 2 * len(subset), rng)
-                    if filled is not None:
-                        outputs["holefill mesh fill"] = filled
-                    if su is not None:
+                    if "screened Poisson (pymeshlab)" in methods:
+                        outputs["screened Poisson (pymeshlab)"] = _poisson(subset, radius, 2 * len(subset), sampling)
+                    if "holefill mesh fill" in methods:
+                        filled = _mesh_fill(vertices, faces, centre, radius, subset, radius, 2 * len(subset), sampling)
+                        if filled is not None:
+                            outputs["holefill mesh fill"] = filled
+                    if su is not None and "SU-GAN" in methods:
                         outputs["SU-GAN"] = complete_patch(subset, su)
-                    outputs["MU-GAN"] = complete_patch(subset, mu)
+                    if "MU-GAN" in methods:
+                        outputs["MU-GAN"] = complete_patch(subset, mu)
+                    outputs = {k: v for k, v in outputs.items() if k in methods}
                     for method, out in outputs.items():
                         key = (method, label, ratio)
                         row = results.setdefault(key, {"cd": [], "emd": []})
@@ -246,11 +254,17 @@ def main() -> None:
     parser.add_argument("--json", help="with --held-out: write the raw measurements here")
     parser.add_argument("--seed", type=int, default=0, help="seed of the patches, holes and inputs")
     parser.add_argument("--missing", default=",".join(map(str, MISSING)), help="with --json: these missing ratios")
+    parser.add_argument("--methods", default=",".join(METHODS),
+                        help="with --json: only these rows (comma-separated; default all)")
     parser.add_argument("--from-json", nargs="+", help="write the section from these measurements")
     args = parser.parse_args()
+    unknown = set(m.strip() for m in args.methods.split(",")) - set(METHODS)
+    if unknown:
+        parser.error(f"unknown --methods {', '.join(sorted(unknown))} (rows: {', '.join(METHODS)})")
     if args.json:
         results = run(Path(args.models), patches=args.patches, seed=args.seed, held_out=tuple(args.held_out.split(",")),
-                      missing=tuple(float(m) for m in args.missing.split(",")))
+                      missing=tuple(float(m) for m in args.missing.split(",")),
+                      methods=tuple(m.strip() for m in args.methods.split(",")))
         Path(args.json).write_text(json.dumps([[list(k), v] for k, v in results.items()]))
         return
     results = None

@@ -1,7 +1,8 @@
 """Losses, the training step and the training loop of MU-GAN (Ren et al. 2022, Sec. 2.2
 and 3.1): least-squares GAN losses, ``l = alpha * l_gen + beta * l_rec + gamma * l_dis``
 with alpha = 0.1, beta = 100, gamma = 0.1, the reconstruction loss summed over the three
-scales, Adam(0.5, 0.9), generator and discriminator updated alternately, the learning rate
+scales (each scale's Chamfer distance normalised by its point spacing, see
+:func:`reconstruction_loss`), Adam(0.5, 0.9), generator and discriminator updated alternately, the learning rate
 halved on a schedule. ``scales=1`` trains the single-scale ablation (SU-GAN: P1 only).
 """
 
@@ -28,6 +29,18 @@ def chamfer_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     of ``a`` (B, n, 3) to ``b`` (B, m, 3) plus the mean the other way round."""
     d = torch.cdist(a, b).square()
     return d.min(2).values.mean(1) + d.min(1).values.mean(1)
+
+
+def reconstruction_loss(outputs, truths) -> torch.Tensor:
+    """The reconstruction loss summed over the scales: each scale's Chamfer distance
+    (batch mean) divided by its ground truth's expected squared point spacing relative to
+    the finest scale's, i.e. multiplied by ``len(truth) / len(finest truth)``. On a surface
+    the squared spacing of ``m`` points grows as ``1 / m``, so unweighted the sparser
+    scales' distances (2 and 4 times the finest's for N/2 and N/4 points) would dominate
+    the sum and the finest scale - the one a completion returns - would get the least of
+    the training. With one scale (SU-GAN) this is its plain Chamfer distance."""
+    finest = truths[0].shape[1]
+    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest) for o, g in zip(outputs, truths))
 
 
 @dataclass
@@ -137,7 +150,7 @@ class Trainer:
         m.generator.train()
         m.discriminator.train()
         outputs = [m.generator(x) for x in inputs]
-        rec = sum(chamfer_distance(o, g).mean() for o, g in zip(outputs, truths))
+        rec = reconstruction_loss(outputs, truths)
         gen = sum(0.5 * (m.discriminator(o) - 1).square().mean() for o in outputs)
         self.opt_g.zero_grad()
         (t.alpha * gen + t.beta * rec).backward()
@@ -152,15 +165,18 @@ class Trainer:
         return {"rec": rec, "gen": gen, "dis": dis, "total": t.alpha * gen + t.beta * rec + t.gamma * dis}
 
     @torch.no_grad()
-    def reconstruction_loss(self, index: np.ndarray, seed: int = 12345) -> float:
-        """The reconstruction loss (summed over the trained scales) of the patches ``index``
-        with fixed random inputs, in evaluation mode."""
+    def validation_losses(self, index: np.ndarray, seed: int = 12345) -> dict:
+        """On the patches ``index`` with fixed random inputs, in evaluation mode: the
+        reconstruction loss over the trained scales (``val_rec``) and the finest scale's
+        Chamfer distance alone (``val_p1``, comparable between MU-GAN and SU-GAN)."""
         m = self.model
         m.generator.eval()
         device = next(m.generator.parameters()).device
         inputs, truths = training_batch(self.patches, index, np.random.default_rng(seed))
-        return float(sum(chamfer_distance(m.generator(torch.from_numpy(x).to(device)), torch.from_numpy(g).to(device)).mean()
-                         for x, g in list(zip(inputs, truths))[: m.train.scales]))
+        outputs = [m.generator(torch.from_numpy(x).to(device)) for x in inputs[: m.train.scales]]
+        truths = [torch.from_numpy(g).to(device) for g in truths[: m.train.scales]]
+        return {"val_rec": float(reconstruction_loss(outputs, truths)),
+                "val_p1": float(chamfer_distance(outputs[0], truths[0]).mean())}
 
 
 def train_model(model: Model, patches: PatchSet, validation: Optional[PatchSet] = None, curve_path: Optional[Path] = None,
@@ -185,7 +201,7 @@ def train_model(model: Model, patches: PatchSet, validation: Optional[PatchSet] 
             row = {"iteration": it, "minutes": (time.perf_counter() - start) / 60, "lr": trainer.learning_rate(),
                    **{k: v / count for k, v in sums.items()}}
             if val_trainer is not None:
-                row["val_rec"] = val_trainer.reconstruction_loss(val_index)
+                row.update(val_trainer.validation_losses(val_index))
             curve.append(row)
             sums = {k: 0.0 for k in sums}
             model.record.update(minutes=row["minutes"], iterations=it, curve=curve)
