@@ -70,7 +70,7 @@ def _poisson(points: np.ndarray, reach: float, count: int, rng) -> np.ndarray:
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=points))
     ms.compute_normal_for_point_clouds(k=10)
-    ms.generate_surface_reconstruction_screened_poisson(depth=7, preclean=True)
+    ms.generate_surface_reconstruction_screened_poisson(depth=7, preclean=True, threads=1)  # its default of 16 threads is 50x slower on 2 cores
     ms.generate_sampling_montecarlo(samplenum=8 * count)
     samples = ms.current_mesh().vertex_matrix()
     return _crop(np.asarray(samples, dtype=float), points, reach, count, rng)
