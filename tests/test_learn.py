@@ -76,10 +76,10 @@ def test_training_step_on_a_tiny_batch_lowers_the_loss(tiny_patches):
     assert np.mean([x["total"] for x in losses[-5:]]) < losses[0]["total"]
 
 
-def test_reconstruction_loss_weighs_the_scales_alike():
+def test_reconstruction_loss_spacing_weighting_weighs_the_scales_alike():
     """Independent uniform samples of one square at the three scales' densities are equally
     good reconstructions; their Chamfer distances grow about 2x per coarser scale (the
-    squared spacing), the normalised terms of the loss stay alike."""
+    squared spacing), the spacing-normalised terms of the loss stay alike."""
     from holefill_rs.learn.train import chamfer_distance, reconstruction_loss
 
     rng = np.random.default_rng(9)
@@ -88,11 +88,16 @@ def test_reconstruction_loss_weighs_the_scales_alike():
     pairs = [(square(m), square(m)) for m in (1024, 512, 256)]
     raw = [float(chamfer_distance(o, g).mean()) for o, g in pairs]
     finest = pairs[0][1]   # a perfect finest scale: the loss is the coarser scale's weighted term alone
-    weighted = [raw[0]] + [float(reconstruction_loss([finest, o], [finest, g])) for o, g in pairs[1:]]
+    weighted = [raw[0]] + [float(reconstruction_loss([finest, o], [finest, g], "spacing")) for o, g in pairs[1:]]
     assert 1.6 < raw[1] / raw[0] < 2.5 and 1.6 < raw[2] / raw[1] < 2.5, raw
     assert max(weighted) / min(weighted) < 1.3, weighted
+    outputs, truths = [o for o, _ in pairs], [g for _, g in pairs]
+    assert float(reconstruction_loss(outputs, truths)) == pytest.approx(sum(raw), rel=1e-5)   # the paper's sum
     o, g = pairs[0]
-    assert float(reconstruction_loss([o], [g])) == pytest.approx(raw[0])   # SU-GAN: its plain Chamfer distance
+    for weighting in ("sum", "spacing"):   # SU-GAN: its plain Chamfer distance either way
+        assert float(reconstruction_loss([o], [g], weighting)) == pytest.approx(raw[0])
+    with pytest.raises(MeshError, match="scale weighting"):
+        reconstruction_loss([o], [g], "magic")
 
 
 def test_fixed_seed_gives_the_same_weights(tiny_patches):

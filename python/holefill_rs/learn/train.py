@@ -1,7 +1,7 @@
 """Losses, the training step and the training loop of MU-GAN (Ren et al. 2022, Sec. 2.2
 and 3.1): least-squares GAN losses, ``l = alpha * l_gen + beta * l_rec + gamma * l_dis``
 with alpha = 0.1, beta = 100, gamma = 0.1, the reconstruction loss summed over the three
-scales (each scale's Chamfer distance normalised by its point spacing, see
+scales (optionally each scale's Chamfer distance normalised by its point spacing, see
 :func:`reconstruction_loss`), Adam(0.5, 0.9), generator and discriminator updated alternately, the learning rate
 halved on a schedule. ``scales=1`` trains the single-scale ablation (SU-GAN: P1 only).
 """
@@ -31,16 +31,24 @@ def chamfer_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return d.min(2).values.mean(1) + d.min(1).values.mean(1)
 
 
-def reconstruction_loss(outputs, truths) -> torch.Tensor:
-    """The reconstruction loss summed over the scales: each scale's Chamfer distance
-    (batch mean) divided by its ground truth's expected squared point spacing relative to
-    the finest scale's, i.e. multiplied by ``len(truth) / len(finest truth)``. On a surface
-    the squared spacing of ``m`` points grows as ``1 / m``, so unweighted the sparser
-    scales' distances (2 and 4 times the finest's for N/2 and N/4 points) would dominate
-    the sum and the finest scale - the one a completion returns - would get the least of
-    the training. With one scale (SU-GAN) this is its plain Chamfer distance."""
+#: how :func:`reconstruction_loss` weighs the scales: ``sum`` (the paper's plain sum) or
+#: ``spacing`` (each scale normalised by its squared point spacing)
+SCALE_WEIGHTINGS = ("sum", "spacing")
+
+
+def reconstruction_loss(outputs, truths, weighting: str = "sum") -> torch.Tensor:
+    """The reconstruction loss: the scales' Chamfer distances (batch means) summed. With
+    ``weighting="spacing"`` each is first divided by its ground truth's expected squared
+    point spacing relative to the finest scale's, i.e. multiplied by ``len(truth) /
+    len(finest truth)``: on a surface the squared spacing of ``m`` points grows as ``1 / m``,
+    so in the plain sum the sparser scales' distances (about 2 and 4 times the finest's for
+    N/2 and N/4 points) dominate and the finest scale - the one a completion returns - gets
+    the least of the training. With one scale (SU-GAN) both are its plain Chamfer distance."""
+    if weighting not in SCALE_WEIGHTINGS:
+        raise MeshError(f"unknown scale weighting '{weighting}' (one of {', '.join(SCALE_WEIGHTINGS)})")
     finest = truths[0].shape[1]
-    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest) for o, g in zip(outputs, truths))
+    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest if weighting == "spacing" else 1.0)
+               for o, g in zip(outputs, truths))
 
 
 @dataclass
@@ -49,6 +57,7 @@ class TrainConfig:
 
     patch_points: int = 512       # N of the training patches (inputs N/2, N/4, N/8)
     scales: int = 3               # 3: MU-GAN; 1: SU-GAN (P1 only)
+    scale_weighting: str = "sum"  # how the scales' Chamfer distances are summed (SCALE_WEIGHTINGS)
     batch_size: int = 16
     iterations: int = 3000
     learning_rate: float = 1e-4
@@ -150,7 +159,7 @@ class Trainer:
         m.generator.train()
         m.discriminator.train()
         outputs = [m.generator(x) for x in inputs]
-        rec = reconstruction_loss(outputs, truths)
+        rec = reconstruction_loss(outputs, truths, t.scale_weighting)
         gen = sum(0.5 * (m.discriminator(o) - 1).square().mean() for o in outputs)
         self.opt_g.zero_grad()
         (t.alpha * gen + t.beta * rec).backward()
@@ -175,7 +184,7 @@ class Trainer:
         inputs, truths = training_batch(self.patches, index, np.random.default_rng(seed))
         outputs = [m.generator(torch.from_numpy(x).to(device)) for x in inputs[: m.train.scales]]
         truths = [torch.from_numpy(g).to(device) for g in truths[: m.train.scales]]
-        return {"val_rec": float(reconstruction_loss(outputs, truths)),
+        return {"val_rec": float(reconstruction_loss(outputs, truths, m.train.scale_weighting)),
                 "val_p1": float(chamfer_distance(outputs[0], truths[0]).mean())}
 
 
