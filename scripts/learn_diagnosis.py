@@ -1,0 +1,136 @@
+"""The measurements of docs/LEARNED.md, "Why the first MU-GAN lost to its SU-GAN ablation":
+Chamfer distances only (no EMD, so they run in minutes) on patches of the held-out models
+spot and fandisk, for two completion models (default: the shipped MU-GAN and SU-GAN).
+
+    python scripts/learn_diagnosis.py scales      # per-scale CD at the training size N = 256
+    python scripts/learn_diagnosis.py merge       # P1's output vs the paper's merge of the scales, N = 2048
+    python scripts/learn_diagnosis.py split       # one 128-point part, the united parts, one pass
+    python scripts/learn_diagnosis.py precision   # off-surface error and coverage of the united output
+
+Run from the repository root with the learn extra installed; one torch thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import holefill_rs as hf
+from holefill_rs import _core
+from holefill_rs.bench.learn import chamfer
+from holefill_rs.learn.complete import complete_patch
+from holefill_rs.learn.data import hole_mask, make_patch_set, normalise, patches_of_surface, sample_surface, training_batch
+from holefill_rs.learn.train import chamfer_distance, load_model
+
+LEARN = Path(hf.__file__).with_name("learn")
+HELD_OUT = ("spot", "fandisk")
+
+
+def held_out_surfaces(models: Path):
+    """``(name, vertices, faces)`` of the cleaned held-out models."""
+    for name in HELD_OUT:
+        (v, f), _ = hf.clean(hf.load_mesh(models / f"{name}.obj"))
+        yield name, v, f
+
+
+def held_out_patches(models: Path, ratios, patches: int, rng):
+    """``(ratio, complete, holed, dense)`` for ``patches`` 2048-point patches per model and ratio."""
+    for _, v, f in held_out_surfaces(models):
+        dense = sample_surface(v, f, 300_000, rng)
+        for ratio in ratios:
+            for complete in patches_of_surface(dense, patches, 2048, rng):
+                yield ratio, complete, complete[~hole_mask(complete, ratio, rng)], dense
+
+
+def scales(models: Path, nets: dict) -> None:
+    """Per-scale CD of each model on 40 held-out patches per model of N = 256 points."""
+    patch_set = make_patch_set(list(held_out_surfaces(models)), 40, 256, 7)
+    index = np.arange(len(patch_set.complete))
+    for name, net in nets.items():
+        sums = np.zeros(3)
+        for repeat in range(3):
+            inputs, truths = training_batch(patch_set, index, np.random.default_rng(100 + repeat))
+            with torch.no_grad():
+                for s in range(3):
+                    out = net.generator(torch.from_numpy(inputs[s]))
+                    sums[s] += chamfer_distance(out, torch.from_numpy(truths[s])).mean().item() / 3
+        print(f"{name}: CD x 10^3 P1 {1e3 * sums[0]:.3f}  P2 {1e3 * sums[1]:.3f}  P3 {1e3 * sums[2]:.3f}")
+
+
+def merged_scales(points: np.ndarray, net, seed: int = 0) -> np.ndarray:
+    """The paper's test-time merge: P1 = ``points``, P2 and P3 random halves; P1's output and
+    the points of P2's and P3's outputs farther than the input's spacing from every input point."""
+    rng = np.random.default_rng(seed)
+    p2 = points[rng.choice(len(points), len(points) // 2, replace=False)]
+    p3 = p2[rng.choice(len(p2), len(p2) // 2, replace=False)]
+    spacing = float(np.median(np.linalg.norm(points[_core.k_nearest(points, points, 2)[:, 1]] - points, axis=1)))
+    parts = [complete_patch(points, net, seed)]
+    for p in (p2, p3):
+        out = complete_patch(p, net, seed)
+        far = np.linalg.norm(points[_core.k_nearest(points, out, 1)[:, 0]] - out, axis=1) > spacing
+        parts.append(out[far])
+    return np.concatenate(parts)
+
+
+def one_pass(points: np.ndarray, net) -> np.ndarray:
+    """The generator over all of ``points`` at once (no split into training-size parts)."""
+    x, centre, scale = normalise(points)
+    with torch.no_grad():
+        return net.generator(torch.from_numpy(x.astype(np.float32))[None])[0].numpy() * scale + centre
+
+
+def main() -> None:
+    """Runs one of the measurements and prints its means."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("what", choices=["scales", "merge", "split", "precision"])
+    parser.add_argument("--models", type=Path, default=Path("../shared/data/models"))
+    parser.add_argument("--net", nargs=2, action="append", metavar=("NAME", "MODEL.pt"),
+                        help="a model to measure (repeatable; default the shipped MU-GAN and SU-GAN)")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    nets = {name: load_model(path) for name, path in (args.net or [("MU-GAN", LEARN / "mugan.pt"),
+                                                                    ("SU-GAN", LEARN / "sugan.pt")])}
+    rng = np.random.default_rng(0)
+    results: dict = {}
+    add = lambda key, value: results.setdefault(key, []).append(value)  # noqa: E731
+    if args.what == "scales":
+        scales(args.models, nets)
+        return
+    if args.what == "merge":   # 5 patches per model and ratio, the table's three input sizes
+        for ratio, complete, holed, _ in held_out_patches(args.models, (0.03, 0.05, 0.10, 0.15), 5, rng):
+            _, c0, s0 = normalise(complete)
+            subset = holed
+            for label, n in (("N/2", 1024), ("N/4", 512), ("N/8", 256)):
+                subset = subset[rng.choice(len(subset), n, replace=False)]
+                add(("input", label, ratio), chamfer((subset - c0) / s0, (complete - c0) / s0))
+                for name, net in nets.items():
+                    for how, out in (("P1", complete_patch(subset, net)), ("merged", merged_scales(subset, net))):
+                        add((f"{name} {how}", label, ratio), chamfer((out - c0) / s0, (complete - c0) / s0))
+    elif args.what == "split":   # 3 patches per model at 5 and 15 %
+        for ratio, complete, holed, _ in held_out_patches(args.models, (0.05, 0.15), 3, rng):
+            _, c0, s0 = normalise(complete)
+            for label, n in (("N/2", 1024), ("N/8", 256)):
+                subset = holed[rng.choice(len(holed), n, replace=False)]
+                for name, net in nets.items():
+                    for how, out in (("united parts", complete_patch(subset, net)),
+                                     ("one 128-point part", complete_patch(subset[:128], net)),
+                                     ("one pass", one_pass(subset, net))):
+                        add((f"{name} {how}", label), chamfer((out - c0) / s0, (complete - c0) / s0))
+    else:   # precision: N/2 inputs, 3 patches per model at 5 and 15 %
+        squared = lambda a, b: np.linalg.norm(a - b[_core.k_nearest(b, a, 1)[:, 0]], axis=1) ** 2  # noqa: E731
+        for ratio, complete, holed, dense in held_out_patches(args.models, (0.05, 0.15), 3, rng):
+            _, _, s0 = normalise(complete)
+            subset = holed[rng.choice(len(holed), 1024, replace=False)]
+            for name, net in nets.items():
+                out = complete_patch(subset, net)
+                add((name, "off-surface"), squared(out, dense).mean() / s0 ** 2)
+                add((name, "coverage"), squared(complete, out).mean() / s0 ** 2)
+    for key in sorted(results, key=str):
+        print(*key, f"{1e3 * np.mean(results[key]):.3f}")
+
+
+if __name__ == "__main__":
+    main()
