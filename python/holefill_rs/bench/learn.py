@@ -100,7 +100,7 @@ def _models():
     return default_model(), (load_model(su_path) if su_path.exists() else None)
 
 
-def run(models_dir: Path, patches: int = 3, seed: int = 0, log: Callable[[str], None] = print,
+def run(models_dir: Path, patches: int = 5, seed: int = 0, log: Callable[[str], None] = print,
         held_out=HELD_OUT, missing=MISSING, methods=METHODS) -> Dict:
     """Measures ``methods`` on ``patches`` patches per held-out model and missing ratio. The
     patches, holes and inputs depend only on ``seed``, ``held_out`` and ``missing`` (the
@@ -196,7 +196,7 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
     except ImportError as exc:
         return lines + [f"Skipped: {exc.name} is not installed (`pip install \"holefill[learn,bench]\"`)."]
     start = time.time()
-    patches = 1 if quick else 3
+    patches = 1 if quick else 5
     if results is None:  # the quick profile: one patch of the first held-out model at 10 % missing
         results = (run(models_dir, patches=1, log=log, held_out=HELD_OUT[:1], missing=(0.10,)) if quick
                    else run(models_dir, patches=patches, log=log))
@@ -249,7 +249,7 @@ def main() -> None:
     parser.add_argument("--models", default="../shared/data/models", help="the shared models (run from the repository root)")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", help="write the Markdown here (default: print)")
-    parser.add_argument("--patches", type=int, default=3, help="patches per model and missing ratio")
+    parser.add_argument("--patches", type=int, default=5, help="patches per model and missing ratio (default 5)")
     parser.add_argument("--held-out", default=",".join(HELD_OUT), help="measure only these models, into --json")
     parser.add_argument("--json", help="with --held-out: write the raw measurements here")
     parser.add_argument("--seed", type=int, default=0, help="seed of the patches, holes and inputs")
