@@ -1,7 +1,8 @@
 """Losses, the training step and the training loop of MU-GAN (Ren et al. 2022, Sec. 2.2
 and 3.1): least-squares GAN losses, ``l = alpha * l_gen + beta * l_rec + gamma * l_dis``
 with alpha = 0.1, beta = 100, gamma = 0.1, the reconstruction loss summed over the three
-scales, Adam(0.5, 0.9), generator and discriminator updated alternately, the learning rate
+scales (optionally each scale's Chamfer distance normalised by its point spacing, see
+:func:`reconstruction_loss`), Adam(0.5, 0.9), generator and discriminator updated alternately, the learning rate
 halved on a schedule. ``scales=1`` trains the single-scale ablation (SU-GAN: P1 only).
 """
 
@@ -30,12 +31,33 @@ def chamfer_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return d.min(2).values.mean(1) + d.min(1).values.mean(1)
 
 
+#: how :func:`reconstruction_loss` weighs the scales: ``sum`` (the paper's plain sum) or
+#: ``spacing`` (each scale normalised by its squared point spacing)
+SCALE_WEIGHTINGS = ("sum", "spacing")
+
+
+def reconstruction_loss(outputs, truths, weighting: str = "sum") -> torch.Tensor:
+    """The reconstruction loss: the scales' Chamfer distances (batch means) summed. With
+    ``weighting="spacing"`` each is first divided by its ground truth's expected squared
+    point spacing relative to the finest scale's, i.e. multiplied by ``len(truth) /
+    len(finest truth)``: on a surface the squared spacing of ``m`` points grows as ``1 / m``,
+    so in the plain sum the sparser scales' distances (about 2 and 4 times the finest's for
+    N/2 and N/4 points) dominate and the finest scale - the one a completion returns - gets
+    the least of the training. With one scale (SU-GAN) both are its plain Chamfer distance."""
+    if weighting not in SCALE_WEIGHTINGS:
+        raise MeshError(f"unknown scale weighting '{weighting}' (one of {', '.join(SCALE_WEIGHTINGS)})")
+    finest = truths[0].shape[1]
+    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest if weighting == "spacing" else 1.0)
+               for o, g in zip(outputs, truths))
+
+
 @dataclass
 class TrainConfig:
     """Everything that decides a training run (stored in the checkpoint)."""
 
     patch_points: int = 512       # N of the training patches (inputs N/2, N/4, N/8)
     scales: int = 3               # 3: MU-GAN; 1: SU-GAN (P1 only)
+    scale_weighting: str = "sum"  # how the scales' Chamfer distances are summed (SCALE_WEIGHTINGS)
     batch_size: int = 16
     iterations: int = 3000
     learning_rate: float = 1e-4
@@ -137,7 +159,7 @@ class Trainer:
         m.generator.train()
         m.discriminator.train()
         outputs = [m.generator(x) for x in inputs]
-        rec = sum(chamfer_distance(o, g).mean() for o, g in zip(outputs, truths))
+        rec = reconstruction_loss(outputs, truths, t.scale_weighting)
         gen = sum(0.5 * (m.discriminator(o) - 1).square().mean() for o in outputs)
         self.opt_g.zero_grad()
         (t.alpha * gen + t.beta * rec).backward()
@@ -152,15 +174,18 @@ class Trainer:
         return {"rec": rec, "gen": gen, "dis": dis, "total": t.alpha * gen + t.beta * rec + t.gamma * dis}
 
     @torch.no_grad()
-    def reconstruction_loss(self, index: np.ndarray, seed: int = 12345) -> float:
-        """The reconstruction loss (summed over the trained scales) of the patches ``index``
-        with fixed random inputs, in evaluation mode."""
+    def validation_losses(self, index: np.ndarray, seed: int = 12345) -> dict:
+        """On the patches ``index`` with fixed random inputs, in evaluation mode: the
+        reconstruction loss over the trained scales (``val_rec``) and the finest scale's
+        Chamfer distance alone (``val_p1``, comparable between MU-GAN and SU-GAN)."""
         m = self.model
         m.generator.eval()
         device = next(m.generator.parameters()).device
         inputs, truths = training_batch(self.patches, index, np.random.default_rng(seed))
-        return float(sum(chamfer_distance(m.generator(torch.from_numpy(x).to(device)), torch.from_numpy(g).to(device)).mean()
-                         for x, g in list(zip(inputs, truths))[: m.train.scales]))
+        outputs = [m.generator(torch.from_numpy(x).to(device)) for x in inputs[: m.train.scales]]
+        truths = [torch.from_numpy(g).to(device) for g in truths[: m.train.scales]]
+        return {"val_rec": float(reconstruction_loss(outputs, truths, m.train.scale_weighting)),
+                "val_p1": float(chamfer_distance(outputs[0], truths[0]).mean())}
 
 
 def train_model(model: Model, patches: PatchSet, validation: Optional[PatchSet] = None, curve_path: Optional[Path] = None,
@@ -185,7 +210,7 @@ def train_model(model: Model, patches: PatchSet, validation: Optional[PatchSet] 
             row = {"iteration": it, "minutes": (time.perf_counter() - start) / 60, "lr": trainer.learning_rate(),
                    **{k: v / count for k, v in sums.items()}}
             if val_trainer is not None:
-                row["val_rec"] = val_trainer.reconstruction_loss(val_index)
+                row.update(val_trainer.validation_losses(val_index))
             curve.append(row)
             sums = {k: 0.0 for k in sums}
             model.record.update(minutes=row["minutes"], iterations=it, curve=curve)
