@@ -43,10 +43,12 @@
 //! Everything runs in expected O(n): edges are grouped by a counting sort on their smaller
 //! vertex, components and fans by union-find.
 
+use std::hash::{BuildHasher, BuildHasherDefault};
+
 use glam::DVec3;
 
 use crate::error::{Error, Result};
-use crate::mesh::topology::{bucket_by_key, DisjointSets, EdgeGroups, WordMap};
+use crate::mesh::topology::{bucket_by_key, DisjointSets, EdgeGroups, WordHasher, WordMap};
 use crate::mesh::{Mesh, INVALID};
 
 /// Which cleaning steps run. [`CleanOptions::default`] runs every step except the removal
@@ -211,12 +213,22 @@ pub struct CleanReport {
 }
 
 /// Whether two vertices of `positions` have the same position (what welding with
-/// tolerance 0 merges).
+/// tolerance 0 merges). The vertices are sorted by a hash of their position and only
+/// those of equal hash compared: a sort of small pairs, several times quicker on millions
+/// of vertices than the hash map of [`weld_identical`], which also finds the first vertex
+/// of each position.
 pub(crate) fn shares_positions(positions: &[[f64; 3]]) -> bool {
-    weld_identical(positions)
-        .iter()
-        .enumerate()
-        .any(|(v, &r)| r as usize != v)
+    // adding 0.0 turns -0.0 into 0.0, as welding does
+    let key = |v: u32| positions[v as usize].map(|c| (c + 0.0).to_bits());
+    let hasher = BuildHasherDefault::<WordHasher>::default();
+    let mut hashed: Vec<(u64, u32)> =
+        (0..positions.len() as u32).map(|v| (hasher.hash_one(key(v)), v)).collect();
+    hashed.sort_unstable();
+    hashed.chunk_by(|a, b| a.0 == b.0).any(|run| {
+        run.iter()
+            .enumerate()
+            .any(|(i, a)| run[i + 1..].iter().any(|b| key(a.1) == key(b.1)))
+    })
 }
 
 /// The report of `clean(mesh, &CleanOptions::non_destructive())` when that cleaning
@@ -1068,6 +1080,27 @@ impl<'a> Topology<'a> {
             corner_vertex,
             vertices_split: split.iter().filter(|&&s| s).count(),
             vertices_added: positions.len() - n_vertices,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{shares_positions, weld_identical};
+
+    #[test]
+    fn shares_positions_agrees_with_welding() {
+        let grid: Vec<[f64; 3]> = (0..2000).map(|i| [(i % 37) as f64 * 0.1, (i / 37) as f64 * 0.3, 1.0]).collect();
+        assert!(!shares_positions(&grid));
+        let mut repeated = grid.clone();
+        repeated.push(grid[1234]);
+        assert!(shares_positions(&repeated));
+        // -0.0 and 0.0 are one position to welding, and to the check
+        let signed = vec![[0.0, 1.0, 2.0], [-0.0, 1.0, 2.0], [3.0, 4.0, 5.0]];
+        assert!(shares_positions(&signed));
+        for points in [&grid, &repeated, &signed] {
+            let welded = weld_identical(points).iter().enumerate().any(|(v, &r)| r as usize != v);
+            assert_eq!(shares_positions(points), welded);
         }
     }
 }

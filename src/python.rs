@@ -149,21 +149,30 @@ fn mesh_from_arrays(
         }
     }
     let v = vertices.as_array();
-    let positions: Vec<[f64; 3]> = v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    // a C-contiguous array (the usual case) is read as one slice, others row by row
+    let positions: Vec<[f64; 3]> = match v.as_slice() {
+        Some(flat) => flat.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect(),
+        None => v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect(),
+    };
     let f = faces.as_array();
-    let triangles: Vec<[i64; 3]> = f.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-    Mesh::from_indices(positions, &triangles).map_err(|e| mesh_error(py, e.to_string()))
+    let built = match f.as_slice() {
+        Some(flat) => Mesh::from_index_rows(positions, flat.chunks_exact(3).map(|r| [r[0], r[1], r[2]])),
+        None => Mesh::from_index_rows(positions, f.rows().into_iter().map(|r| [r[0], r[1], r[2]])),
+    };
+    built.map_err(|e| mesh_error(py, e.to_string()))
 }
 
 /// A mesh as numpy arrays: vertices float64 (n, 3), faces int64 (m, 3).
 type MeshArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>);
 
 /// `(vertices float64 (n,3), faces int64 (m,3))` numpy arrays of a mesh.
-fn mesh_to_arrays<'py>(py: Python<'py>, mesh: &Mesh) -> PyResult<MeshArrays<'py>> {
+/// The positions move into the array without a copy; the faces are widened to int64.
+fn mesh_to_arrays<'py>(py: Python<'py>, mesh: Mesh) -> PyResult<MeshArrays<'py>> {
     let n = mesh.positions.len();
     let m = mesh.triangles.len();
-    let flat_v: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
     let flat_f: Vec<i64> = mesh.triangles.iter().flatten().map(|&i| i as i64).collect();
+    drop(mesh.triangles);
+    let flat_v: Vec<f64> = mesh.positions.into_flattened();
     let v = PyArray1::from_vec(py, flat_v).reshape([n, 3])?;
     let f = PyArray1::from_vec(py, flat_f).reshape([m, 3])?;
     Ok((v, f))
@@ -266,7 +275,7 @@ fn clean<'py>(
     let opts = clean_options(py, preset, options)?;
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let (cleaned, report) = run(py, move || crate::clean(&mesh, &opts))?;
-    let (v, f) = mesh_to_arrays(py, &cleaned)?;
+    let (v, f) = mesh_to_arrays(py, cleaned)?;
     Ok((v, f, report_dict(py, &report)?))
 }
 
@@ -295,7 +304,7 @@ fn clean_maps<'py>(
     let opts = clean_options(py, preset, options)?;
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let (cleaned, report, maps) = run(py, move || crate::clean_with_maps(&mesh, &opts))?;
-    let (v, f) = mesh_to_arrays(py, &cleaned)?;
+    let (v, f) = mesh_to_arrays(py, cleaned)?;
     Ok((
         v,
         f,
@@ -352,7 +361,7 @@ fn fill_holes<'py>(
         fill_pierced_loops,
     };
     let (filled, report) = run(py, move || crate::fill_holes(&mesh, &options))?;
-    let (v, f) = mesh_to_arrays(py, &filled)?;
+    let (v, f) = mesh_to_arrays(py, filled)?;
     Ok((v, f, report.to_json()))
 }
 
@@ -384,7 +393,7 @@ fn repair<'py>(
     let mesh = mesh_from_arrays(py, vertices, faces)?;
     let options = crate::RepairOptions { keep_borders, max_rounds, threads };
     let (repaired, report) = run(py, move || crate::repair(&mesh, &options))?;
-    let (v, f) = mesh_to_arrays(py, &repaired)?;
+    let (v, f) = mesh_to_arrays(py, repaired)?;
     let signed = |map: &[u32]| -> Vec<i64> {
         map.iter().map(|&w| if w == crate::INVALID { -1 } else { w as i64 }).collect()
     };
@@ -668,7 +677,7 @@ type FileArrays<'py> = (
 #[pyfunction]
 fn read_mesh<'py>(py: Python<'py>, path: String) -> PyResult<FileArrays<'py>> {
     let file = run(py, move || crate::io::read_mesh(&path))?;
-    let (v, f) = mesh_to_arrays(py, &file.mesh)?;
+    let (v, f) = mesh_to_arrays(py, file.mesh)?;
     let attributes = file.attributes;
     let vertex = PyList::empty(py);
     for p in attributes.vertex {

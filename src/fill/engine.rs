@@ -12,7 +12,7 @@ use super::inflate::{bounds_flat_sheet, bounds_sheet, fill_inflated, FLAT_SHEET,
 use super::methods::RawPatches;
 use super::report::{FillMethod, FillOptions, FillReport, HoleReport, HoleStatus, MethodAttempt};
 use super::shape::{shape_patch, Shaping};
-use super::stitch::{resolve_cross_conflicts, stitch, EDGE_CONFLICT, PATCH_CONFLICT};
+use super::stitch::{resolve_cross_conflicts, stitch, stitched, EDGE_CONFLICT, PATCH_CONFLICT};
 use super::validate::Rejection;
 use crate::clean::{shares_positions, unchanged_by_non_destructive, CleanOptions};
 use crate::error::{Error, Result};
@@ -71,10 +71,15 @@ fn refill_against_stitched(
         let View {
             he, holes: now, index, ..
         } = view;
-        let ctx = Context::new(out, &he, &now, index, options);
+        // the shared view is made for the losers' loops alone (which loops pass through the
+        // mesh, the edges at their vertices), not for every hole of the stitched mesh
+        let refilled: Vec<Hole> = found.iter().map(|&(_, i)| now[i].clone()).collect();
+        drop(now);
+        let ctx = Context::new(out, &he, &refilled, index, options);
         let (mut round_reports, mut round_patches): (Vec<HoleReport>, Vec<Option<Patch>>) = found
             .par_iter()
-            .map(|&(k, i)| fill_one(&ctx, options, k, &now[i]))
+            .zip(&refilled)
+            .map(|(&(k, _), hole)| fill_one(&ctx, options, k, hole))
             .collect::<Vec<_>>()
             .into_iter()
             .unzip();
@@ -518,8 +523,7 @@ fn fill_impl(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport)> {
     drop(ctx);
     crate::cancel::check()?;
     // stitch: originals keep their indices and order
-    let mut out = mesh.clone();
-    stitch(&mut out, patches.iter().flatten());
+    let mut out = stitched(mesh, patches.iter().flatten());
     refill_against_stitched(&mut out, options, &holes, &mut reports)?;
     let report = FillReport {
         holes: reports,

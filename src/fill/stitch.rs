@@ -9,14 +9,37 @@ use crate::intersect::{triangles_intersect_shared, Aabb, Bvh};
 use crate::mesh::Mesh;
 use crate::patch::Patch;
 
-/// Appends the patches to `mesh`, each patch's new vertices after the mesh's.
-pub(super) fn stitch<'p>(mesh: &mut Mesh, patches: impl Iterator<Item = &'p Patch>) {
+/// Appends the patches to `mesh`, each patch's new vertices after the mesh's; the room
+/// for them is made once.
+pub(super) fn stitch<'p>(mesh: &mut Mesh, patches: impl Iterator<Item = &'p Patch> + Clone) {
+    let (vertices, triangles) = added_sizes(patches.clone());
+    mesh.positions.reserve_exact(vertices);
+    mesh.triangles.reserve_exact(triangles);
     for patch in patches {
         let base = mesh.positions.len() as u32;
         mesh.positions.extend_from_slice(&patch.interior);
         mesh.triangles
             .extend(patch.triangles.iter().map(|t| t.map(|v| patch.global_vertex(v, base))));
     }
+}
+
+/// The new vertices and triangles of the patches.
+fn added_sizes<'p>(patches: impl Iterator<Item = &'p Patch>) -> (usize, usize) {
+    patches.fold((0, 0), |(v, t), p| (v + p.interior.len(), t + p.triangles.len()))
+}
+
+/// The mesh followed by the patches ([`stitch`]), made in one allocation each for the
+/// positions and the triangles (no copy of the mesh that then grows).
+pub(super) fn stitched<'p>(mesh: &Mesh, patches: impl Iterator<Item = &'p Patch> + Clone) -> Mesh {
+    let (vertices, triangles) = added_sizes(patches.clone());
+    let mut out = Mesh {
+        positions: Vec::with_capacity(mesh.positions.len() + vertices),
+        triangles: Vec::with_capacity(mesh.triangles.len() + triangles),
+    };
+    out.positions.extend_from_slice(&mesh.positions);
+    out.triangles.extend_from_slice(&mesh.triangles);
+    stitch(&mut out, patches);
+    out
 }
 
 /// The start of the reason of a hole whose patch intersects an earlier hole's patch.
@@ -88,13 +111,14 @@ pub(super) fn resolve_cross_conflicts(
         let pb = &mut patch_box[owner[t] as usize];
         *pb = Some(pb.map_or(b, |x| x.union(&b)));
     }
-    let near: Vec<bool> = (0..patches.len())
-        .map(|k| {
-            patch_box[k].is_some_and(|a| {
-                (0..patches.len()).any(|j| j != k && patch_box[j].is_some_and(|b| a.overlaps(&b)))
-            })
-        })
-        .collect();
+    // which patch boxes overlap another's, through a hierarchy over them (not every pair)
+    let boxed: Vec<usize> = (0..patches.len()).filter(|&k| patch_box[k].is_some()).collect();
+    let boxed_boxes: Vec<Aabb> = boxed.iter().filter_map(|&k| patch_box[k]).collect();
+    let patch_bvh = Bvh::build(&boxed_boxes);
+    let mut near = vec![false; patches.len()];
+    for (i, &k) in boxed.iter().enumerate() {
+        patch_bvh.query(&boxed_boxes[i], &boxed_boxes, |j| near[k] |= j as usize != i);
+    }
     let candidates: Vec<usize> = (0..tris.len()).filter(|&t| near[owner[t] as usize]).collect();
     let boxes: Vec<Aabb> = candidates.iter().map(|&t| Aabb::of_points(&points[t])).collect();
     let bvh = Bvh::build(&boxes);

@@ -534,18 +534,24 @@ pub(crate) fn read(data: &[u8]) -> Result<Parsed> {
     let mut triangles = Vec::new();
     if let Some((values, names)) = faces {
         check_indices(&values.indices, &values.lengths, nv, "face", false)?;
-        let flat: Vec<u32> = values.indices.iter().map(|&v| v as u32).collect();
-        let corner_data = !values.texcoord_lengths.is_empty()
-            && values.texcoord_lengths.iter().zip(&values.lengths).all(|(t, k)| *t == 2 * k);
-        let mut source = Vec::new();
-        let mut corners = Vec::new();
-        let keep_source = !names.is_empty();
-        let (source_out, corners_out) = (keep_source.then_some(&mut source), corner_data.then_some(&mut corners));
-        triangulate_fans(&flat, &values.lengths, "face", &mut triangles, source_out, corners_out)?;
-        attributes.face = gather_rows(group(names, values.columns), &source);
-        if corner_data {
-            attributes.texcoords = values.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
-            attributes.corner_texcoords = corners.iter().map(|c| c.map(|i| i as i64)).collect();
+        if names.is_empty() && values.texcoord_lengths.is_empty() && values.lengths.iter().all(|&k| k == 3) {
+            // triangles only, nothing carried per face: the indices are the triangles (what
+            // the fans below give, without their copies)
+            triangles = values.indices.chunks_exact(3).map(|c| [c[0] as u32, c[1] as u32, c[2] as u32]).collect();
+        } else {
+            let flat: Vec<u32> = values.indices.iter().map(|&v| v as u32).collect();
+            let corner_data = !values.texcoord_lengths.is_empty()
+                && values.texcoord_lengths.iter().zip(&values.lengths).all(|(t, k)| *t == 2 * k);
+            let mut source = Vec::new();
+            let mut corners = Vec::new();
+            let keep_source = !names.is_empty();
+            let (source_out, corners_out) = (keep_source.then_some(&mut source), corner_data.then_some(&mut corners));
+            triangulate_fans(&flat, &values.lengths, "face", &mut triangles, source_out, corners_out)?;
+            attributes.face = gather_rows(group(names, values.columns), &source);
+            if corner_data {
+                attributes.texcoords = values.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+                attributes.corner_texcoords = corners.iter().map(|c| c.map(|i| i as i64)).collect();
+            }
         }
     }
     if let Some(values) = strips {

@@ -39,12 +39,21 @@ impl Mesh {
 
     /// Builds a mesh from indices of any integer width, refusing negative or too-large ones.
     pub fn from_indices(positions: Vec<[f64; 3]>, triangles: &[[i64; 3]]) -> Result<Mesh> {
+        Mesh::from_index_rows(positions, triangles.iter().copied())
+    }
+
+    /// [`Mesh::from_indices`] on triangles handed one at a time (read straight from an
+    /// array, without a copy of all of them first).
+    pub fn from_index_rows(
+        positions: Vec<[f64; 3]>,
+        triangles: impl ExactSizeIterator<Item = [i64; 3]>,
+    ) -> Result<Mesh> {
         let n = positions.len();
         if n > u32::MAX as usize {
             return Err(Error::TooManyVertices { vertices: n, max: u32::MAX as usize });
         }
         let mut tris = Vec::with_capacity(triangles.len());
-        for (face, t) in triangles.iter().enumerate() {
+        for (face, t) in triangles.enumerate() {
             let mut out = [0u32; 3];
             for k in 0..3 {
                 if t[k] < 0 || t[k] as u64 >= n as u64 {
