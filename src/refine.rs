@@ -278,6 +278,24 @@ impl Work {
         out
     }
 
+    /// The edges `(a, b)`, `a < b`, of the live faces that run from `a` to `b` in their
+    /// face, in face order: [`Work::interior_edges`] and the loop edges that run that way.
+    fn forward_edges(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for (f, t) in self.tris.iter().enumerate() {
+            if !self.face_alive[f] {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a < b {
+                    out.push((a, b));
+                }
+            }
+        }
+        out
+    }
+
     fn length(&self, a: u32, b: u32) -> f64 {
         (self.pos[a as usize] - self.pos[b as usize]).length()
     }
@@ -596,13 +614,19 @@ impl Work {
     /// nothing. After the first pass, an edge is tested again only if one of its faces was
     /// replaced by a flip since its last test or its flip was blocked by an existing edge
     /// (the only tests whose outcome can change, the positions staying as they are): the
-    /// flips are those of full passes.
+    /// flips are those of full passes. Those later passes go over the edges in the same
+    /// order without first asking which have a face on each side ([`Work::forward_edges`]):
+    /// the few marked ones are tested, and the test keeps an edge without two faces.
     fn flip_all(&mut self) {
         let mut recheck: Option<WordSet<(u32, u32)>> = None;
         for _ in 0..16 {
             let mut next: WordSet<(u32, u32)> = WordSet::default();
             let mut flipped = 0;
-            for (a, b) in self.interior_edges() {
+            let edges = match recheck {
+                None => self.interior_edges(),
+                Some(_) => self.forward_edges(),
+            };
+            for (a, b) in edges {
                 // marked in the pass before, or by a flip earlier in this pass
                 if recheck
                     .as_ref()
