@@ -239,13 +239,23 @@ fn boundary_loops_through_pinches(mesh: &HalfEdgeMesh, copies: &[u8]) -> Vec<Vec
         };
         let mut out: Vec<(f64, u32)> = outgoing.iter().map(|&h| (angle(mesh.position(mesh.dest(h))), h)).collect();
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for &h in incoming {
-            let a = angle(mesh.position(mesh.origin(h)));
-            // the outgoing edge with the largest angle not above the incoming one's,
-            // cyclically
-            let k = out.partition_point(|e| e.0 <= a);
-            let o = if k == 0 { out[out.len() - 1].1 } else { out[k - 1].1 };
-            next[(h - first) as usize] = o;
+        // the outgoing edge with the largest angle not above each incoming one's,
+        // cyclically
+        let chosen: Vec<usize> = incoming
+            .iter()
+            .map(|&h| {
+                let a = angle(mesh.position(mesh.origin(h)));
+                let k = out.partition_point(|e| e.0 <= a);
+                if k == 0 { out.len() - 1 } else { k - 1 }
+            })
+            .collect();
+        // only a one-to-one pairing keeps every loop closed (two incoming edges at one
+        // angle, slivers, would both take one outgoing edge): otherwise the view's own
+        let mut taken = vec![false; out.len()];
+        if chosen.iter().all(|&k| !std::mem::replace(&mut taken[k], true)) {
+            for (&h, &k) in incoming.iter().zip(&chosen) {
+                next[(h - first) as usize] = out[k].1;
+            }
         }
     }
     let mut seen = vec![false; next.len()];

@@ -10,12 +10,6 @@ from holefill_rs import soak
 from conftest import run_cli
 
 
-# kinds on which the fill is known to break an invariant (docs/HARDENING.md, "Found and not
-# yet fixed"): loops through split pinch vertices whose closing edge is an interior edge
-# between the original vertices; the patch then adds a third face on that edge
-KNOWN_FILL_FAILURES = {"near_duplicates", "nonmanifold_fans", "zero_area_faces", "slivers"}
-
-
 @pytest.fixture(scope="module")
 def slice_summary():
     return soak.soak(200, seed=2026)
@@ -30,12 +24,6 @@ def test_clean_and_repair_keep_every_invariant_on_the_slice(slice_summary):
     assert failures == [], failures[:5]
 
 
-def test_fill_keeps_every_invariant_on_the_other_kinds(slice_summary):
-    failures = [f for f in slice_summary["failures"] if f["stage"] == "fill" and f["kind"] not in KNOWN_FILL_FAILURES]
-    assert failures == [], failures[:5]
-
-
-@pytest.mark.xfail(strict=True, reason="known fill bug on loops through split pinch vertices (docs/HARDENING.md)")
 def test_fill_keeps_every_invariant_on_the_slice(slice_summary):
     failures = [f for f in slice_summary["failures"] if f["stage"] == "fill"]
     assert failures == [], failures[:5]

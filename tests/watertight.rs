@@ -179,3 +179,114 @@ fn many_small_holes_close_together_on_a_sphere() {
     assert!(si.is_empty(), "{} self-intersecting pairs, e.g. {:?}", si.len(), &si[..si.len().min(3)]);
 }
 
+
+/// Directed edges of `m`'s faces (corners that repeat skipped), with how many faces run each.
+fn directed_edges(m: &Mesh) -> std::collections::HashMap<(u32, u32), usize> {
+    let mut edges = std::collections::HashMap::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a != b {
+                *edges.entry((a, b)).or_insert(0) += 1;
+            }
+        }
+    }
+    edges
+}
+
+/// Faces on the undirected edge `{a, b}` of `edges`.
+fn faces_on(edges: &std::collections::HashMap<(u32, u32), usize>, a: u32, b: u32) -> usize {
+    edges.get(&(a, b)).copied().unwrap_or(0) + edges.get(&(b, a)).copied().unwrap_or(0)
+}
+
+/// The soak's invariants of a fill (issue #18's soak found them broken on loops through
+/// split pinch vertices): the fill adds no face to an edge that had two already, runs no
+/// edge a second time the same way, and every loop edge it reports is a boundary
+/// half-edge of the input.
+fn assert_fill_keeps_edges_manifold(m: &Mesh, what: &str) {
+    let before = directed_edges(m);
+    let he = HalfEdgeMesh::build(m, NonManifoldPolicy::Split).unwrap();
+    for hole in detect_holes(&he) {
+        let n = hole.vertices.len();
+        for i in 0..n {
+            let (a, b) = (hole.vertices[i], hole.vertices[(i + 1) % n]);
+            assert!(
+                before.contains_key(&(b, a)),
+                "{what}: loop {:?} runs {a} → {b}, which no face borders",
+                hole.vertices
+            );
+        }
+    }
+    let options = FillOptions { keep_borders: false, fill_pierced_loops: false, ..FillOptions::default() };
+    let (out, report) = fill_holes(m, &options).unwrap();
+    let after = directed_edges(&out);
+    for (&(a, b), &count) in &after {
+        let was = faces_on(&before, a, b);
+        let now = faces_on(&after, a, b);
+        assert!(now <= 2 || now == was, "{what}: edge {a}-{b} has {now} faces (had {was}); {:?}", report.holes);
+        assert!(count == 1 || count == before.get(&(a, b)).copied().unwrap_or(0),
+            "{what}: edge {a} → {b} is run by {count} faces; {:?}", report.holes);
+    }
+}
+
+/// Two triangles that touch at one vertex and overlap round it in projection (the fans of
+/// a pinch vertex that do not lie side by side): pairing the boundary edges at the pinch
+/// by angle would send both incoming edges to one outgoing edge and trace loops along
+/// edges the mesh does not have; the loops stay the fans' own.
+#[test]
+fn loops_at_a_pinch_of_overlapping_fans_run_along_the_input_boundary() {
+    let m = Mesh::new(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.5],
+            [-1.0, 1.0, 0.5],
+        ],
+        vec![[0, 1, 2], [0, 3, 4]],
+    )
+    .unwrap();
+    let he = HalfEdgeMesh::build(&m, NonManifoldPolicy::Split).unwrap();
+    assert_eq!(he.report().nonmanifold_vertices, 1);
+    let holes = detect_holes(&he);
+    assert_eq!(holes.iter().map(|h| h.edge_count()).sum::<usize>(), 6, "{holes:?}");
+    assert_fill_keeps_edges_manifold(&m, "two triangles at a pinch");
+}
+
+/// A square hole in a grid one of whose edges also carries a fin running it the grid's
+/// way (the half-edge view leaves both faces unpaired): any patch of the hole, or of the
+/// fin's own loop, would be a third face on that edge; both stay open and say why.
+#[test]
+fn a_loop_along_an_edge_with_two_faces_is_left_open() {
+    let n = 3usize;
+    let mut positions = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            positions.push([i as f64, j as f64, 0.0]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            if (i, j) != (1, 1) {
+                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+    }
+    // the hole's bottom edge is run (2,1) → (1,1) by the grid face below it, and by the fin
+    positions.push([1.5, 1.5, 1.0]);
+    let tip = positions.len() as u32 - 1;
+    triangles.push([id(2, 1), id(1, 1), tip]);
+    let m = Mesh::new(positions, triangles).unwrap();
+    assert_fill_keeps_edges_manifold(&m, "grid with a fin on a hole's edge");
+    // the fin's loop is its piece's outer border: not kept here
+    let (_, report) = fill_holes(&m, &FillOptions::default()).unwrap();
+    let along: Vec<_> = report
+        .holes
+        .iter()
+        .filter(|h| matches!(&h.status, HoleStatus::LeftOpen { reason } if reason.starts_with(holefill::fill::LOOP_EDGE_NOT_BOUNDARY)))
+        .collect();
+    assert_eq!(along.len(), 2, "{:?}", report.holes);
+}

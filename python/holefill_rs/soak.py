@@ -13,9 +13,10 @@ The invariants (a refusal with a one-line :class:`MeshError` is allowed, a panic
 
 - fill (``fill_pierced_loops=False``): the non-destructively cleaned input's vertices and
   faces come first, unchanged; coordinates finite; no edge with more than two faces and no
-  edge used twice in one direction that the input did not have; no boundary edge that the
-  input did not have, and exactly the boundary of the holes reported open; no new
-  self-intersection.
+  edge used twice in one direction that the input did not have (on an edge the input gave
+  three or more faces, a second face each way is allowed); no boundary edge that the
+  input did not have, and exactly the boundary half-edges of the holes reported open
+  (:class:`Topology` ``open_sides``); no new self-intersection.
 - clean (default preset): coordinates finite, indices in range; manifold and oriented.
 - repair: original vertices unmoved (by the vertex map); coordinates finite; the report's
   ``holes_left`` and ``intersections_left`` true of the output; when it reports nothing
@@ -273,17 +274,22 @@ def _edges(f: np.ndarray):
 class Topology:
     """Edge counts of a face list: boundary edges (one face), non-manifold edges (more than
     two) and directed edges used twice (inconsistent orientation), each as a set of vertex
-    pairs."""
+    pairs; and ``open_sides``, the number of face sides that no face runs the other way
+    (on each edge the surplus of one direction over the other): the boundary half-edges,
+    which on a non-manifold edge (three faces, two running it one way) are more than the
+    edges with one face."""
 
     def __init__(self, f: np.ndarray):
         directed, _ = _edges(f)
         directed = directed[directed[:, 0] != directed[:, 1]]
         undirected = np.sort(directed, axis=1)
-        pairs, counts = np.unique(undirected, axis=0, return_counts=True)
+        pairs, inverse, counts = np.unique(undirected, axis=0, return_inverse=True, return_counts=True)
         self.boundary = {tuple(p) for p in pairs[counts == 1]}
         self.nonmanifold = {tuple(p) for p in pairs[counts > 2]}
         dpairs, dcounts = np.unique(directed, axis=0, return_counts=True)
         self.twice = {tuple(p) for p in dpairs[dcounts > 1]}
+        forward = np.bincount(inverse.ravel(), weights=directed[:, 0] < directed[:, 1], minlength=len(pairs))
+        self.open_sides = int(np.abs(2 * forward - counts).sum())
 
 
 def _finite(v: np.ndarray) -> bool:
@@ -309,13 +315,15 @@ def check_fill(mesh: Mesh) -> List[str]:
     before, after = Topology(f), Topology(of)
     if after.nonmanifold - before.nonmanifold:
         problems.append(f"fill added {len(after.nonmanifold - before.nonmanifold)} non-manifold edge(s)")
-    if after.twice - before.twice:
-        problems.append(f"fill added {len(after.twice - before.twice)} inconsistently oriented edge(s)")
+    # an edge that the input gave three or more faces has no orientation to keep
+    twice = {e for e in after.twice - before.twice if tuple(sorted(e)) not in before.nonmanifold}
+    if twice:
+        problems.append(f"fill added {len(twice)} inconsistently oriented edge(s)")
     if after.boundary - before.boundary:
         problems.append(f"fill added {len(after.boundary - before.boundary)} boundary edge(s)")
     open_edges = sum(h.boundary_edges for h in report.holes if h.status != "filled")
-    if len(after.boundary) != open_edges:
-        problems.append(f"fill left {len(after.boundary)} boundary edge(s) but reported {open_edges} open")
+    if after.open_sides != open_edges:
+        problems.append(f"fill left {after.open_sides} boundary half-edge(s) but reported {open_edges} open")
     if len(of) > len(f):
         new = _core.self_intersections(ov, of) - _core.self_intersections(v, f)
         if new:

@@ -9,8 +9,10 @@ use crate::intersect::TriangleIndex;
 use crate::mesh::topology::WordMap;
 use crate::mesh::{HalfEdgeMesh, Mesh, INVALID};
 
-/// Sorted neighbour lists of the holes' loop vertices (CSR), for the edge test of
-/// stitching: one pass over the mesh triangles, keeping only the corners at loop vertices.
+/// Sorted neighbour lists of the holes' loop vertices (CSR), for the edge tests of
+/// validation: one pass over the mesh triangles, keeping only the corners at loop vertices.
+/// Each row holds the vertex's successors in its triangles (the directed edges out of it)
+/// and then its predecessors (the directed edges into it), each half sorted.
 pub(super) struct LoopAdjacency {
     /// Row of each input vertex (INVALID for vertices on no loop).
     row: Vec<u32>,
@@ -39,21 +41,26 @@ impl LoopAdjacency {
         for r in 0..rows as usize {
             start[r + 1] += start[r];
         }
-        let mut fill = start.clone();
+        // successors fill each row from its start, predecessors from its middle
+        let mut out_fill = start.clone();
+        let mut in_fill: Vec<u32> = (0..rows as usize).map(|r| (start[r] + start[r + 1]) / 2).collect();
         let mut neighbors = vec![0u32; start[rows as usize] as usize];
         for t in &mesh.triangles {
             for k in 0..3 {
                 let r = row[t[k] as usize];
                 if r != INVALID {
-                    for w in [t[(k + 1) % 3], t[(k + 2) % 3]] {
-                        neighbors[fill[r as usize] as usize] = w;
-                        fill[r as usize] += 1;
-                    }
+                    let r = r as usize;
+                    neighbors[out_fill[r] as usize] = t[(k + 1) % 3];
+                    out_fill[r] += 1;
+                    neighbors[in_fill[r] as usize] = t[(k + 2) % 3];
+                    in_fill[r] += 1;
                 }
             }
         }
         for r in 0..rows as usize {
-            neighbors[start[r] as usize..start[r + 1] as usize].sort_unstable();
+            let mid = ((start[r] + start[r + 1]) / 2) as usize;
+            neighbors[start[r] as usize..mid].sort_unstable();
+            neighbors[mid..start[r + 1] as usize].sort_unstable();
         }
         LoopAdjacency {
             row,
@@ -62,17 +69,28 @@ impl LoopAdjacency {
         }
     }
 
-    /// Whether a mesh triangle holds both `a` and `b` (`a` a loop vertex, `b != a`).
-    pub(super) fn has_edge(&self, a: u32, b: u32) -> bool {
+    /// The successors and predecessors of loop vertex `a` (empty for other vertices).
+    fn halves(&self, a: u32) -> (&[u32], &[u32]) {
         match self.row.get(a as usize) {
             Some(&r) if r != INVALID => {
-                let r = r as usize;
-                self.neighbors[self.start[r] as usize..self.start[r + 1] as usize]
-                    .binary_search(&b)
-                    .is_ok()
+                let (s, e) = (self.start[r as usize] as usize, self.start[r as usize + 1] as usize);
+                self.neighbors[s..e].split_at((e - s) / 2)
             }
-            _ => false,
+            _ => (&[], &[]),
         }
+    }
+
+    /// Whether a mesh triangle holds both `a` and `b` (`a` a loop vertex, `b != a`).
+    pub(super) fn has_edge(&self, a: u32, b: u32) -> bool {
+        let (succ, pred) = self.halves(a);
+        succ.binary_search(&b).is_ok() || pred.binary_search(&b).is_ok()
+    }
+
+    /// How many mesh triangles run `a → b` and how many `b → a` (`a` a loop vertex).
+    pub(super) fn directed_faces(&self, a: u32, b: u32) -> (usize, usize) {
+        let count = |list: &[u32]| list.partition_point(|&w| w <= b) - list.partition_point(|&w| w < b);
+        let (succ, pred) = self.halves(a);
+        (count(succ), count(pred))
     }
 }
 

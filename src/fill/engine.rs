@@ -66,6 +66,9 @@ fn refill_against_stitched(
                     .binary_search_by(|e| e.0.cmp(&key(&holes[k])))
                     .ok()
                     .map(|i| (k, by_key[i].1))
+                    // through a pinch vertex the stitched view may trace another loop on
+                    // that edge: only the same loop is refilled
+                    .filter(|&(k, i)| same_cycle(&holes[k].vertices, &view.holes[i].vertices))
             })
             .collect();
         let View {
@@ -103,6 +106,14 @@ fn refill_against_stitched(
         }
     }
     Ok(())
+}
+
+/// Whether `a` and `b` list the same vertices in the same cyclic order.
+fn same_cycle(a: &[u32], b: &[u32]) -> bool {
+    a.len() == b.len()
+        && b.iter().position(|&v| Some(&v) == a.first()).is_some_and(|s| {
+            a.iter().zip(b[s..].iter().chain(&b[..s])).all(|(x, y)| x == y)
+        })
 }
 
 /// Largest distance between two loop vertices (exact, quadratic; only asked for when an
@@ -211,6 +222,12 @@ fn fill_one(
     if hole.edge_count() > crate::limits::LARGEST_HOLE_EDGES {
         report.status = HoleStatus::LeftOpen {
             reason: crate::limits::largest_hole_reason(hole.edge_count()),
+        };
+        return (report, None);
+    }
+    if let Err(declined) = super::validate::check_loop_edges(ctx, hole) {
+        report.status = HoleStatus::LeftOpen {
+            reason: declined.reason,
         };
         return (report, None);
     }

@@ -28,3 +28,4 @@ pub use minweight::min_weight;
 pub use pierced::LOOP_PASSES_THROUGH_MESH;
 pub use report::{FillMethod, FillOptions, FillReport, HoleReport, HoleStatus, MethodAttempt};
 pub use split::split;
+pub use validate::LOOP_EDGE_NOT_BOUNDARY;

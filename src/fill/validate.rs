@@ -9,6 +9,34 @@ use crate::holes::Hole;
 use crate::intersect::{patch_conflict, Conflict};
 use crate::patch::{face_normal, Declined, Patch};
 
+/// The start of the reason of a hole left open because a patch's triangle on one of its
+/// loop edges would make that edge non-manifold or break its orientation: the half-edge
+/// view made the edge a boundary edge only because the input is non-manifold or
+/// inconsistently oriented there (two faces running it the same way), or the loop does
+/// not run along an input edge at all.
+pub const LOOP_EDGE_NOT_BOUNDARY: &str = "loop edge is not a boundary edge of the input";
+
+/// Checks that a triangle on every edge `a → b` of `hole`'s loop keeps that edge as the
+/// input left it: more mesh triangles run it `b → a` than `a → b` (the patch's triangle
+/// pairs with one of them), and the edge does not have exactly two faces already (a third
+/// would make it non-manifold). An edge with three or more faces in the input is
+/// non-manifold already; a patch that pairs its odd face is allowed. The loops of a
+/// non-manifold input (split by the half-edge view) may run along edges that have two
+/// faces already.
+pub(super) fn check_loop_edges(ctx: &Context<'_>, hole: &Hole) -> std::result::Result<(), Declined> {
+    let n = hole.vertices.len();
+    for i in 0..n {
+        let (a, b) = (hole.vertices[i], hole.vertices[(i + 1) % n]);
+        let (along, against) = ctx.adjacency.directed_faces(a, b);
+        if against <= along || along + against == 2 {
+            return Err(Declined::new(format!(
+                "{LOOP_EDGE_NOT_BOUNDARY} (edge {a}-{b} has {along} face(s) running it the loop's way and {against} the other)"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Why a patch failed validation, and the mesh face it hit if it intersects the mesh.
 pub(super) struct Rejection {
     pub(super) declined: Declined,
