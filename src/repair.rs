@@ -3,8 +3,10 @@
 //! kept on request), manifold, consistently oriented and has no self-intersecting face
 //! pair at all, the input's own included.
 //!
-//! Intersections are resolved locally: the faces of every intersecting pair are removed
-//! (the exact predicates of [`crate::intersect`]), with the faces left isolated by that
+//! Intersections are resolved locally: faces of the intersecting pairs are removed (the
+//! exact predicates of [`crate::intersect`]) — where a pair joins two pieces, only the face
+//! of the smaller piece, and the repair is also run removing both faces of every pair and
+//! the result that removes fewer faces kept — with the faces left isolated by that
 //! removal and the pieces that then lie wholly inside another part of the mesh (a stray
 //! shell, the tip of a tube pushed through a wall); the holes this opens are filled by the
 //! engine like any other ([`crate::fill_holes`], whose patches never intersect the mesh or
@@ -172,7 +174,36 @@ pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepor
     crate::threads::on_threads(options.threads, || repair_impl(mesh, options))
 }
 
+/// Which faces of the intersecting pairs a round removes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Resolution {
+    /// Where the two faces of a pair lie in different pieces (an eye through a head, a
+    /// sphere pushed through another), only the face of the smaller piece: the larger
+    /// piece stays whole and the smaller one's cut is filled (or, wholly inside, removed).
+    /// Both faces of a pair within one piece (a fold).
+    SmallerPiece,
+    /// Both faces of every pair.
+    BothFaces,
+}
+
+/// Runs the repair with each [`Resolution`] where the cleaned input intersects itself and
+/// keeps the better result: clean before not clean, then fewer faces removed (the smaller
+/// piece's side is not always the one whose cut the engine can close: a patch across it
+/// may meet the larger piece, and the rounds then widen it).
 fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairReport)> {
+    let first = repair_with(mesh, options, Resolution::SmallerPiece)?;
+    if first.1.intersecting_pairs == 0 {
+        return Ok(first);
+    }
+    let second = repair_with(mesh, options, Resolution::BothFaces)?;
+    let rank = |r: &RepairReport| (!r.is_clean(), r.faces_removed);
+    let seconds = first.1.seconds + second.1.seconds;
+    let (out, mut report) = if rank(&second.1) < rank(&first.1) { second } else { first };
+    report.seconds = seconds;
+    Ok((out, report))
+}
+
+fn repair_with(mesh: &Mesh, options: &RepairOptions, resolution: Resolution) -> Result<(Mesh, RepairReport)> {
     let started = Instant::now();
     let mut report = RepairReport {
         input_vertices: mesh.positions.len(),
@@ -231,10 +262,7 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
         round += 1;
         let t = Instant::now();
         let mut removal = vec![Removal::Kept; current.triangles.len()];
-        for &(f, g) in &pairs {
-            removal[f as usize] = Removal::Intersecting;
-            removal[g as usize] = Removal::Intersecting;
-        }
+        mark_intersecting(&current, &pairs, resolution, &mut removal);
         if !declined.is_empty() {
             widen_declined(&before_fill, &declined, &mut removal)?;
         }
@@ -304,6 +332,40 @@ fn repair_impl(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepo
     report.output_faces = out.triangles.len();
     report.seconds = started.elapsed().as_secs_f64();
     Ok((out, report))
+}
+
+/// Marks the faces of the intersecting `pairs` that `resolution` removes.
+fn mark_intersecting(mesh: &Mesh, pairs: &[(u32, u32)], resolution: Resolution, removal: &mut [Removal]) {
+    let mut marked = |f: u32| removal[f as usize] = Removal::Intersecting;
+    if resolution == Resolution::BothFaces {
+        for &(f, g) in pairs {
+            marked(f);
+            marked(g);
+        }
+        return;
+    }
+    let edges = kept_edges(mesh, &vec![Removal::Kept; mesh.triangles.len()]);
+    let mut sets = crate::mesh::topology::DisjointSets::new(mesh.triangles.len());
+    for w in edges.windows(2) {
+        if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
+            sets.union(w[0].2, w[1].2);
+        }
+    }
+    let mut size = vec![0usize; mesh.triangles.len()];
+    for f in 0..mesh.triangles.len() as u32 {
+        size[sets.find(f) as usize] += 1;
+    }
+    for &(f, g) in pairs {
+        let (pf, pg) = (sets.find(f), sets.find(g));
+        if pf == pg {
+            marked(f);
+            marked(g);
+        } else if (size[pf as usize], pf) < (size[pg as usize], pg) {
+            marked(f);
+        } else {
+            marked(g);
+        }
+    }
 }
 
 /// Marks for removal the faces across the loop edges of the holes (indices of

@@ -217,3 +217,46 @@ fn a_clean_mesh_is_left_alone_and_borders_are_kept_on_request() {
     assert_repaired(&hemi, &out, &report, false, "hemisphere");
     assert!(repair(&hemi, &RepairOptions { threads: Some(0), ..RepairOptions::default() }).is_err());
 }
+
+/// A closed inverted pyramid whose flat top square is made of two halves meeting at a seam
+/// along y = 0: the lower half has an extra vertex `e` on the seam, moved 0.01 onto the
+/// upper half's side and 0.0002 above the top, so the lower half's faces at `e` pass just
+/// over the upper half's face without touching it. The seam is open between the halves: a
+/// 3-edge hole whose one closing triangle would lie folded onto that face.
+fn seam_with_a_folded_gap() -> Mesh {
+    let positions = vec![
+        [-1.0, 0.0, 0.0],   // 0 p0, on the seam
+        [1.0, 0.0, 0.0],    // 1 p1, on the seam
+        [1.0, 1.0, 0.0],    // 2
+        [-1.0, 1.0, 0.0],   // 3
+        [-1.0, -1.0, 0.0],  // 4
+        [1.0, -1.0, 0.0],   // 5
+        [0.0, 0.0, -1.0],   // 6 apex below
+        [0.0, 0.01, 0.0002], // 7 e, the lower half's extra seam vertex
+    ];
+    let triangles = vec![
+        // upper half of the top, then the lower half (with e), facing +z
+        [1, 2, 3], [1, 3, 0],
+        [0, 4, 7], [4, 5, 7], [5, 1, 7],
+        // the sides, down to the apex
+        [2, 1, 6], [1, 5, 6], [5, 4, 6], [4, 0, 6], [0, 3, 6], [3, 2, 6],
+    ];
+    Mesh::new(positions, triangles).unwrap()
+}
+
+/// Issue #12's seam case: `fill` declines the 3-edge hole at the seam and says why (its
+/// triangle folds onto the face beside it); `repair` closes it by widening the hole.
+#[test]
+fn a_three_edge_hole_folded_onto_its_neighbour_closes_in_repair() {
+    let m = seam_with_a_folded_gap();
+    assert!(intersecting_pairs(&m).is_empty(), "the seam is planted without intersections");
+    let (_, fill) = holefill::fill_holes(&m, &holefill::FillOptions::default()).unwrap();
+    assert_eq!(fill.holes.len(), 1);
+    match &fill.holes[0].status {
+        holefill::HoleStatus::LeftOpen { reason } => assert!(reason.contains("fold"), "{reason}"),
+        other => panic!("the folded 3-edge hole was filled: {other:?}"),
+    }
+    let (out, report) = repair(&m, &RepairOptions::default()).unwrap();
+    assert_repaired(&m, &out, &report, false, "seam with a folded gap");
+    assert!(report.faces_removed_widening > 0 && report.holes_filled > 0, "{report:?}");
+}

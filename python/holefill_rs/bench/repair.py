@@ -7,6 +7,7 @@ closed sphere with many small disc holes cut at random (holes left open).
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 from typing import Callable, List, Optional, Sequence, Tuple
@@ -117,8 +118,11 @@ def _available(module: str) -> Optional[str]:
     return None if importlib.util.find_spec(module) else f"{module} is not installed"
 
 
-def section(open_models: Sequence[str], models_dir: Path, log, quick: bool = False) -> List[str]:
-    """The Markdown lines of the "Repair" and "Many holes close together" sections."""
+def section(open_models: Sequence[str], models_dir: Path, log, quick: bool = False,
+            sphere: Optional[Tuple[int, int]] = None) -> List[str]:
+    """The Markdown lines of the "Repair" and "Many holes close together" sections;
+    ``sphere`` is ``(subdivisions, holes)`` of the many-holes sphere (default: 6, 300 when
+    ``quick``, else 9, 10,000)."""
     from .meshes import load_model
 
     import holefill_rs as hf
@@ -155,7 +159,7 @@ def section(open_models: Sequence[str], models_dir: Path, log, quick: bool = Fal
         L.append("")
         L.append("Not run: " + ", ".join(missing) + ".")
     L.append("")
-    subdivisions, holes = (6, 300) if quick else (9, 10_000)
+    subdivisions, holes = sphere or ((6, 300) if quick else (9, 10_000))
     log(f"many holes: icosphere of 20 * 4^{subdivisions} faces with {holes} disc holes")
     v, f = sphere_with_disc_holes(subdivisions, holes)
     found = len(hf.detect_holes((v, f)))
@@ -172,3 +176,47 @@ def section(open_models: Sequence[str], models_dir: Path, log, quick: bool = Fal
           "|---:|---:|---:|---:|---:|---:|",
           f"| {found} | {report.filled} | {report.left_open} | {refilled} | {left} | {seconds:.2f} |", ""]
     return L
+
+
+def main(argv=None) -> int:
+    """``python -m holefill_rs.bench.repair``: prints the two sections (or puts them into a
+    report, in place of the ones it has)."""
+    import argparse
+
+    from .profile import OPEN_MODELS
+
+    parser = argparse.ArgumentParser(prog="python -m holefill_rs.bench.repair", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--models", default="../shared/data/models", help="folder of the real scans")
+    parser.add_argument("--quick", action="store_true", help="one timed call per tool, a small sphere")
+    parser.add_argument("--sphere", nargs=2, type=int, metavar=("SUBDIVISIONS", "HOLES"),
+                        help="the many-holes icosphere: 20 * 4^SUBDIVISIONS faces, HOLES disc holes")
+    parser.add_argument("--into", metavar="REPORT.md", help="replace the sections in this report (append them if absent)")
+    args = parser.parse_args(argv)
+    lines = section(OPEN_MODELS, Path(args.models), lambda m: print(m, file=sys.stderr), quick=args.quick,
+                    sphere=tuple(args.sphere) if args.sphere else None)
+    command = "python -m holefill_rs.bench.repair" + " ".join(
+        [""] + (["--quick"] if args.quick else []) + ([f"--sphere {args.sphere[0]} {args.sphere[1]}"] if args.sphere else []))
+    lines[1:1] = ["", f"Measured by `{command}`."]
+    text = "\n".join(lines) + "\n"
+    if not args.into:
+        print(text)
+        return 0
+    put_into_report(Path(args.into), text)
+    return 0
+
+
+def put_into_report(report: Path, text: str) -> None:
+    """Writes ``text`` (the two sections) into ``report`` in place of its "Repair (real
+    scans)" and "Many holes close together" sections, or after its end if it has none."""
+    old = report.read_text(encoding="utf-8") if report.exists() else ""
+    start = old.find("## Repair (real scans)")
+    if start < 0:
+        report.write_text(old.rstrip("\n") + "\n\n" + text, encoding="utf-8")
+        return
+    after = old.find("## Many holes close together", start)
+    end = old.find("\n## ", after + 1) if after >= 0 else -1
+    report.write_text(old[:start] + text + (old[end + 1:] if end >= 0 else ""), encoding="utf-8")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
