@@ -11,8 +11,16 @@ use crate::mesh::HalfEdgeMesh;
 use crate::patch::{Declined, Patch};
 
 /// The width of the zone around the loop that [`choose_fairing`] predicts, as a share of
-/// the hole's radius.
-const CHOICE_ZONE_SHARE: f64 = 0.25;
+/// the hole's radius: one radius, so that the zone's inner part is as far from the rings
+/// the prediction starts from as the hole's middle is from its loop, and the choice sees
+/// how each energy does far from its boundary data, where a triharmonic patch overshoots.
+/// With a quarter of the radius (the zone within a few edges of the rings) the
+/// triharmonic prediction won on every one of 10 holes measured in armadillo, noisy
+/// armadillo, spot, fandisk and cow (error ratio 0.07 to 0.51), also on the 5 where its
+/// patch had 1.4 to 3.5 times the thin plate's Chamfer; with one radius 3 of those 5 went
+/// to the thin plate and the 5 where the triharmonic patch was better stayed with it
+/// (docs/FIDELITY.md).
+const CHOICE_ZONE_SHARE: f64 = 1.0;
 
 /// The radius of the disc with the area of `patch` (its loop vertices taken from `mesh`).
 fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
