@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import time
 from pathlib import Path
@@ -30,9 +31,12 @@ VARIANTS = ("auto", "triharmonic", "biharmonic")
 SHORT = {"CGAL triangulate_refine_and_fair_hole": "CGAL", "MeshLib fillHoleNicely": "fillHoleNicely"}
 
 
-def case_key(model: str, ratio: float, seed: int) -> str:
-    """The key of one case in the peers' cache."""
-    return f"{model}|{ratio:g}|{seed}"
+def case_key(case) -> str:
+    """The key of one case in the peers' cache: its model, ratio, seed and a digest of its
+    holed mesh (a variant such as ``-closed`` changes when holefill's fill does)."""
+    digest = hashlib.sha1(np.ascontiguousarray(case.vertices).tobytes())
+    digest.update(np.ascontiguousarray(case.faces).tobytes())
+    return f"{case.model}|{case.ratio:g}|{case.seed}|{digest.hexdigest()[:16]}"
 
 
 def chamfer_of(case, vertices: np.ndarray, faces: np.ndarray, n_samples: int) -> Dict[str, object]:
@@ -95,7 +99,7 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
                     row.update(chamfer_of(case, out["ov"], out["of"], n_samples))
                     rows.append(row)
                 for name in peers:
-                    key = case_key(model, ratio, seed) + "|" + name
+                    key = case_key(case) + "|" + name
                     if key not in cached:
                         try:
                             out = _peer(case, name)
