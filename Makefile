@@ -86,12 +86,26 @@ train: $(BUILD_STAMP)
 	$(VENV)/bin/holefill learn train --data ../shared/data/models --scales 1 --out python/holefill_rs/learn/sugan.pt \
 		--curve docs/learn_curve_sugan.csv
 
-## fuzz: mutation fuzzing of the four readers and of fill/clean/repair on arbitrary arrays,
-## FUZZ_SECONDS per target (make test runs the same targets for 8 s each); crashes go to
-## target/fuzz-crashes/
+## fuzz: fuzzing of the four readers and of fill/clean/repair on arbitrary arrays, FUZZ_SECONDS
+## per target. Coverage-guided (the libFuzzer targets of fuzz/, cargo-fuzz) when `cargo +nightly`
+## and cargo-fuzz are installed: the seed corpus fuzz/corpus/<target> is read, new inputs go to
+## fuzz/target/corpus/<target>, crashes to fuzz/artifacts/<target>/. Otherwise the stable
+## mutation fuzzer of tests/fuzz.rs (make test runs it for 8 s per target); crashes go to
+## target/fuzz-crashes/. It says which one runs.
 FUZZ_SECONDS ?= 300
+FUZZ_TARGETS := obj ply stl off arrays
 fuzz:
-	FUZZ_SECONDS=$(FUZZ_SECONDS) cargo test --release --test fuzz -q -- --nocapture
+	@if cargo +nightly --version >/dev/null 2>&1 && cargo +nightly fuzz --version >/dev/null 2>&1; then \
+	  echo "make fuzz: coverage-guided (cargo-fuzz, libFuzzer), $(FUZZ_SECONDS) s per target: $(FUZZ_TARGETS)"; \
+	  for t in $(FUZZ_TARGETS); do \
+	    mkdir -p fuzz/target/corpus/$$t && \
+	    (cd fuzz && cargo +nightly fuzz run --sanitizer none $$t target/corpus/$$t corpus/$$t -- \
+	      -max_total_time=$(FUZZ_SECONDS) -timeout=20 -max_len=4096 -print_final_stats=1) || exit 1; \
+	  done; \
+	else \
+	  echo "make fuzz: cargo +nightly or cargo-fuzz not installed: the mutation fuzzer without coverage feedback (tests/fuzz.rs), $(FUZZ_SECONDS) s per target"; \
+	  FUZZ_SECONDS=$(FUZZ_SECONDS) cargo test --release --test fuzz -q -- --nocapture; \
+	fi
 
 ## soak: SOAK_COUNT hostile generated meshes through fill, clean and repair, every output checked
 SOAK_COUNT ?= 10000

@@ -1,0 +1,12 @@
+//! Coverage-guided fuzzing of the STL reader: arbitrary bytes read as STL; a mesh read must
+//! validate and read back from what the writer makes of it (`holefill_fuzz::read_target`).
+#![no_main]
+
+use holefill::io::Format;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Err(problem) = holefill_fuzz::read_target(Format::Stl, data) {
+        panic!("{problem}");
+    }
+});
