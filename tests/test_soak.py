@@ -59,3 +59,10 @@ def test_the_command_runs_a_few_and_reports_each_failure(tmp_path):
     assert f"{len(failures)} failure(s)" in done.stdout
     assert done.returncode == (1 if failures else 0), done.stderr
     assert len([line for line in log.read_text().splitlines() if line.startswith("{")]) == len(failures)
+
+
+def test_workers_check_the_same_meshes_as_one_process():
+    one = soak.soak(12, seed=11, start=40)
+    two = soak.soak(12, seed=11, start=40, workers=2)
+    for key in ("kinds", "faces", "failures", "refusals"):
+        assert one[key] == two[key], key

@@ -654,6 +654,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the generator (default 0)")
     p.add_argument("--start", type=int, default=0, metavar="K", help="number of the first mesh (default 0)")
     p.add_argument("--log", metavar="FILE", help="append one JSON line per failure and progress lines to FILE")
+    p.add_argument("--workers", type=_positive_int, metavar="W",
+                   help="processes checking meshes side by side (default: one per core)")
     p.set_defaults(func=cmd_soak)
     from .learn.cli import add_commands as add_learn_commands  # `points` and `learn` (torch loaded when run)
     add_learn_commands(sub, common)
@@ -665,7 +667,8 @@ def cmd_soak(args, console: Console) -> int:
     from . import soak
 
     argv = [str(args.count), "--seed", str(args.seed), "--start", str(args.start)]
-    return soak.main(argv + (["--log", args.log] if args.log else []))
+    argv += ["--log", args.log] if args.log else []
+    return soak.main(argv + (["--workers", str(args.workers)] if args.workers else []))
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import re
 import sys
 import time
@@ -394,39 +396,76 @@ def _without_numbers(message: str) -> str:
 CHECKS = (("fill", check_fill), ("clean", check_clean), ("repair", check_repair))
 
 
-def soak(count: int, seed: int = 0, log=None, start: int = 0) -> dict:
-    """Runs meshes ``start .. start + count`` of ``seed`` through every check; returns the
-    summary (and writes one JSON line per failure and a progress line every 500 meshes to
-    ``log``)."""
+def check_mesh(seed: int, number: int) -> dict:
+    """Mesh ``number`` of ``seed`` through every check: ``{"kind", "faces", "failures",
+    "refusals", "tracebacks"}`` (a failure is a JSON-ready dict with its seed and number, a
+    refusal its stage and message with the numbers taken out)."""
+    kind, mesh = hostile_mesh(seed, number)
+    outcome = {"kind": kind, "faces": len(mesh[1]), "failures": [], "refusals": [], "tracebacks": []}
+    for stage, check in CHECKS:
+        try:
+            problems = check(mesh)
+        except Refused as refusal:
+            problems = []
+            outcome["refusals"].append(f"{stage}: {_without_numbers(str(refusal))}")
+        except Exception as exc:  # anything but MeshError is a failure to report
+            problems = [f"{type(exc).__name__}: {exc}"]
+            outcome["tracebacks"].append(traceback.format_exc())
+        if problems:
+            outcome["failures"].append({"seed": seed, "number": number, "kind": kind, "stage": stage,
+                                        "problems": problems})
+    return outcome
+
+
+def _one_thread_each() -> None:
+    """Initialiser of a pool worker: the workers share the cores, so each fills with one thread."""
+    os.environ["RAYON_NUM_THREADS"] = "1"
+
+
+def _check_numbered(job: Tuple[int, int]) -> dict:
+    """:func:`check_mesh` on a ``(seed, number)`` pair (what the pool hands a worker)."""
+    return check_mesh(*job)
+
+
+def soak(count: int, seed: int = 0, log=None, start: int = 0, workers: int = 1) -> dict:
+    """Runs meshes ``start .. start + count`` of ``seed`` through every check on ``workers``
+    processes (each mesh is made from ``(seed, number)`` where it is checked, so the result
+    does not depend on the number of workers); returns the summary (and writes one JSON
+    line per failure and a progress line every 500 meshes to ``log``)."""
     started = time.monotonic()
     kinds: Counter = Counter()
     failures = []
     refusals: Counter = Counter()
     faces = 0
-    for number in range(start, start + count):
-        kind, mesh = hostile_mesh(seed, number)
-        kinds[kind] += 1
-        faces += len(mesh[1])
-        for stage, check in CHECKS:
-            try:
-                problems = check(mesh)
-            except Refused as refusal:
-                problems = []
-                refusals[f"{stage}: {_without_numbers(str(refusal))}"] += 1
-            except Exception as exc:  # anything but MeshError is a failure to report
-                problems = [f"{type(exc).__name__}: {exc}"]
-                if log:
-                    traceback.print_exc(file=log)
-            if problems:
-                failure = {"seed": seed, "number": number, "kind": kind, "stage": stage, "problems": problems}
+    jobs = [(seed, number) for number in range(start, start + count)]
+    pool = None
+    if workers > 1:
+        # spawn, not fork: a forked child would inherit the parent's thread pools half-made
+        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_one_thread_each)
+        outcomes = pool.imap(_check_numbered, jobs, chunksize=4)
+    else:
+        outcomes = map(_check_numbered, jobs)
+    try:
+        for done, outcome in enumerate(outcomes, 1):
+            kinds[outcome["kind"]] += 1
+            faces += outcome["faces"]
+            refusals.update(outcome["refusals"])
+            for failure in outcome["failures"]:
                 failures.append(failure)
                 if log:
                     print(json.dumps(failure), file=log, flush=True)
-        if log and (number - start + 1) % 500 == 0:
-            print(f"# {number - start + 1} meshes, {len(failures)} failures, {time.monotonic() - started:.0f} s",
-                  file=log, flush=True)
+            if log:
+                for text in outcome["tracebacks"]:
+                    print(text, file=log, end="", flush=True)
+                if done % 500 == 0:
+                    print(f"# {done} meshes, {len(failures)} failures, {time.monotonic() - started:.0f} s",
+                          file=log, flush=True)
+    finally:
+        if pool is not None:
+            pool.terminate()
     return {"meshes": count, "seed": seed, "start": start, "faces": faces, "failures": failures,
-            "kinds": dict(kinds), "refusals": dict(refusals), "seconds": time.monotonic() - started}
+            "kinds": dict(kinds), "refusals": dict(refusals), "seconds": time.monotonic() - started,
+            "workers": workers}
 
 
 def main(argv: Optional[list] = None) -> int:
@@ -436,17 +475,20 @@ def main(argv: Optional[list] = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--start", type=int, default=0, help="number of the first mesh")
     parser.add_argument("--log", help="file for one JSON line per failure and progress lines")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                        help="processes checking meshes side by side (default: one per core)")
     args = parser.parse_args(argv)
     log = open(args.log, "a") if args.log else None
     try:
-        summary = soak(args.count, args.seed, log, args.start)
+        summary = soak(args.count, args.seed, log, args.start, max(1, args.workers))
     finally:
         if log:
             log.close()
     for failure in summary["failures"]:
         print(f"FAIL seed={failure['seed']} number={failure['number']} {failure['kind']} "
               f"{failure['stage']}: {'; '.join(failure['problems'])}")
-    print(f"{summary['meshes']} meshes ({summary['faces']} faces) in {summary['seconds']:.1f} s: "
+    print(f"{summary['meshes']} meshes ({summary['faces']} faces) in {summary['seconds']:.1f} s "
+          f"on {summary['workers']} worker(s): "
           f"{len(summary['failures'])} failure(s); kinds {summary['kinds']}")
     for refusal, times in sorted(summary["refusals"].items(), key=lambda r: -r[1]):
         print(f"refused {times} time(s): {refusal}")
