@@ -263,18 +263,8 @@ impl Work {
 
     /// Edges with a face on each side, each once (`a < b`), in face order.
     fn interior_edges(&self) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for (f, t) in self.tris.iter().enumerate() {
-            if !self.face_alive[f] {
-                continue;
-            }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a < b && self.edge_face.contains_key(&(b, a)) {
-                    out.push((a, b));
-                }
-            }
-        }
+        let mut out = self.forward_edges();
+        out.retain(|&(a, b)| self.edge_face.contains_key(&(b, a)));
         out
     }
 

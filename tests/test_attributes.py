@@ -359,10 +359,17 @@ def test_repair_keeps_colours_of_kept_vertices_and_colours_new_ones(tmp_path):
     assert same_bits(out.face["id"][original], face_id[report.face_map[original]])
     assert np.array_equal(np.sort(report.vertex_map[out_f[original]], axis=1),
                           np.sort(f[report.face_map[original]], axis=1))
-    # new vertices: colours between the loop's, close to the linear colour
+    # new vertices: colours between the loop's (the maximum principle of the harmonic
+    # interpolation, within the rounding to uint8), and on average close to the linear
+    # colour (not everywhere: the removed region may be wide, and a linear colour of the
+    # position is not harmonic on a curved surface)
     new = ~kept
-    expected = colour(out_v[new])
-    assert np.max(np.abs(out.vertex["color"][new, :3].astype(float) - expected)) < 0.1 * 255
+    rgb = out.vertex["color"][:, :3].astype(float)
+    touching = out_f[new[out_f].any(axis=1)].ravel()
+    loop = np.unique(touching[kept[touching]])
+    assert loop.size >= 3
+    assert np.all(rgb[new] >= rgb[loop].min(axis=0) - 1) and np.all(rgb[new] <= rgb[loop].max(axis=0) + 1)
+    assert np.mean(np.abs(rgb[new] - colour(out_v[new]))) < 0.1 * 255
     assert "vertex color (harmonic)" in report.attributes.interpolated
     # the command keeps them in the file
     source, target = tmp_path / "two.ply", tmp_path / "solid.ply"
