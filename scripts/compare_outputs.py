@@ -33,6 +33,7 @@ import numpy as np
 
 import holefill_rs as hf
 from holefill_rs import evaluate as ev
+from holefill_rs.bench.cases import case_seed
 
 CLOSED = ("spot", "cow", "homer", "fandisk", "rocker-arm")
 OPEN = ("stanford-bunny", "alligator", "woody", "teapot", "suzanne", "beetle")
@@ -58,7 +59,7 @@ def cases(closed, open_, ratios, seeds, where: Path):
         v, f = load(name, where)
         for ratio in ratios:
             for s in range(seeds):
-                seed = 1000 * s + int(round(ratio * 100))
+                seed = case_seed(ratio, s)
                 try:
                     kept, _removed = ev.cut_disc_hole(v, f, ratio, seed=seed)
                 except ValueError as exc:

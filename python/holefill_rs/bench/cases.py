@@ -31,6 +31,12 @@ class Case:
     info: dict = field(default_factory=dict)
 
 
+def case_seed(ratio: float, repeat: int) -> int:
+    """The seed of the ``repeat``-th disc cut at ``ratio`` of the area, as ``make bench`` cuts
+    them (so other measurements can cut the same holes)."""
+    return 1000 * repeat + int(round(ratio * 100))
+
+
 def cut_case(model: str, v: np.ndarray, f: np.ndarray, ratio: float, seed: int) -> Case:
     """A :class:`Case` of a disc-shaped hole of ``ratio`` of the area cut from the closed
     mesh ``(v, f)`` (:func:`holefill_rs.evaluate.cut_disc_hole` from ``seed``): the holed
@@ -63,7 +69,7 @@ def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], Lis
             continue
         for ratio in profile.ratios:
             for s in range(profile.seeds):
-                seed = 1000 * s + int(round(ratio * 100))
+                seed = case_seed(ratio, s)
                 try:
                     cases.append(cut_case(name, v, f, ratio, seed))
                 except ValueError as exc:

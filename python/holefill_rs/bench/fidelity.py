@@ -73,7 +73,7 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
             peers: Sequence[str], models_dir: Path, cache: Optional[Path], n_samples: int, log) -> List[dict]:
     """One row per case and tool: ``model, ratio, seed, tool, chamfer, closed, faces_lost,
     seconds`` (and the fairing holefill chose). Peers' rows come from ``cache`` where there."""
-    from .cases import cut_case
+    from .cases import case_seed, cut_case
     from .meshes import load_model
 
     cached: Dict[str, dict] = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
@@ -86,7 +86,7 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
             continue
         for ratio in ratios:
             for s in range(seeds):
-                seed = 1000 * s + int(round(ratio * 100))
+                seed = case_seed(ratio, s)
                 try:
                     case = cut_case(model, v, f, ratio, seed)
                 except ValueError as exc:
