@@ -8,23 +8,7 @@ import pytest
 import holefill_rs as hf
 from holefill_rs import benchmark as bm
 from holefill_rs import evaluate as ev
-
-
-def _cap_case(vertices, faces, share, levels, project=None):
-    """The mesh subdivided ``levels`` times (midpoint, then ``project`` applied to the
-    vertices where given) with the faces of the coarse faces nearest the north pole
-    covering ``share`` of the area removed: the same hole at every resolution. Returns
-    ``(vertices, kept, removed)``."""
-    centres = vertices[faces].mean(axis=1)
-    order = np.argsort(-centres[:, 2], kind="stable")
-    area = np.cumsum(ev.face_areas(vertices, faces)[order])
-    removed = np.zeros(len(faces), dtype=bool)
-    removed[order[: np.searchsorted(area, share * area[-1]) + 1]] = True
-    v, f = bm.subdivide(vertices, faces, levels)
-    if project is not None:
-        v = project(v)
-    removed = np.tile(removed, 4 ** levels)
-    return v, f[~removed], f[removed]
+from holefill_rs.bench.fidelity import cap_case
 
 
 def _default_chamfer(v, kept, removed):
@@ -42,7 +26,7 @@ def test_default_chamfer_does_not_depend_on_the_resolution(share):
     # the same hole
     v, f = bm.icosphere(3)
     onto_sphere = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
-    chamfers = [_default_chamfer(*_cap_case(v, f, share, levels, onto_sphere)) for levels in (0, 1, 2)]
+    chamfers = [_default_chamfer(*cap_case(v, f, share, levels, onto_sphere)) for levels in (0, 1, 2)]
     spread = max(chamfers) / min(chamfers) - 1
     assert spread < 0.15, f"Chamfer at 1x/4x/16x: {chamfers} (spread {spread:.0%})"
 

@@ -8,6 +8,10 @@ The peers' numbers do not change when holefill does, so they are kept in a cache
 (``--cache``) and computed only for cases not in it; holefill's are always computed.
 ``python -m holefill_rs.bench.fidelity --models spot fandisk --ratios 0.01 0.03 --seeds 2``
 prints the tables (Markdown) and writes every case to ``--csv`` where given.
+
+``--spheres`` measures the generated sphere set instead (:func:`sphere_rows`): one cap hole
+at 1x, 4x and 16x the resolution of a smooth, a faceted and a noisy icosphere, and the
+spread of each variant's Chamfer over the resolutions.
 """
 
 from __future__ import annotations
@@ -27,6 +31,12 @@ RATIOS = (0.005, 0.01, 0.03, 0.10)
 PEERS = ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely")
 #: holefill's variants measured by default: the default fill and each fairing ``auto`` chooses from
 VARIANTS = ("auto", "triharmonic", "biharmonic")
+#: the generated sphere set: surfaces, cap shares of the area, subdivision levels (1x/4x/16x)
+SPHERE_SURFACES = ("smooth", "faceted", "noisy")
+SPHERE_SHARES = (0.05, 0.12, 0.20)
+SPHERE_LEVELS = (0, 1, 2)
+#: normal noise of the noisy sphere, share of the diagonal
+SPHERE_NOISE = 0.002
 #: short column names of the tables
 SHORT = {"CGAL triangulate_refine_and_fair_hole": "CGAL", "MeshLib fillHoleNicely": "fillHoleNicely"}
 
@@ -117,6 +127,83 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
     return rows
 
 
+def cap_case(vertices: np.ndarray, faces: np.ndarray, share: float, levels: int, project=None):
+    """The mesh subdivided ``levels`` times (midpoint, then ``project`` applied to the
+    vertices where given) with the faces of the coarse faces nearest the north pole
+    covering ``share`` of the area removed: the same hole at every resolution. Returns
+    ``(vertices, kept, removed)``."""
+    from .meshes import subdivide
+    from .metrics import face_areas
+
+    centres = vertices[faces].mean(axis=1)
+    order = np.argsort(-centres[:, 2], kind="stable")
+    area = np.cumsum(face_areas(vertices, faces)[order])
+    removed = np.zeros(len(faces), dtype=bool)
+    removed[order[: np.searchsorted(area, share * area[-1]) + 1]] = True
+    v, f = subdivide(vertices, faces, levels)
+    if project is not None:
+        v = project(v)
+    removed = np.tile(removed, 4 ** levels)
+    return v, f[~removed], f[removed]
+
+
+def sphere_case(surface: str, share: float, levels: int):
+    """One case of the generated sphere set: the 1280-face icosphere's cap hole of
+    ``share`` at ``levels`` subdivisions, its new midpoints pushed onto the sphere
+    (``smooth``), left on the flat faces (``faceted``: the surface stays the polyhedron),
+    or pushed onto the sphere and then moved along the normals by noise of
+    ``SPHERE_NOISE`` of the diagonal (``noisy``, seed 0). Returns ``(vertices, kept, removed)``."""
+    from .meshes import add_normal_noise, icosphere
+
+    v, f = icosphere(3)
+    onto_sphere = None if surface == "faceted" else (lambda x: x / np.linalg.norm(x, axis=1, keepdims=True))
+    v, kept, removed = cap_case(v, f, share, levels, onto_sphere)
+    if surface == "noisy":
+        v = add_normal_noise(v, np.concatenate([kept, removed]), SPHERE_NOISE, seed=0)
+    return v, kept, removed
+
+
+def sphere_rows(surfaces: Sequence[str], variants: Sequence[str], n_samples: int, log) -> List[dict]:
+    """One row per surface, cap share and holefill variant of the generated sphere set:
+    the Chamfer (×1e-3 of the diagonal) and the fairing chosen at each resolution, and
+    the spread ``max / min − 1`` over them (the noisy sphere at 4x and 16x only: at 1x
+    its noise is a share of a coarse mesh's edge, not the fine scan's it stands for)."""
+    import holefill_rs as hf
+
+    from .metrics import compact, evaluate_fill
+
+    rows = []
+    for surface in surfaces:
+        for share in SPHERE_SHARES:
+            for fair in variants:
+                levels = SPHERE_LEVELS[1:] if surface == "noisy" else SPHERE_LEVELS
+                chamfers, chosen = [], []
+                for level in levels:
+                    v, kept, removed = sphere_case(surface, share, level)
+                    (ov, of), report = hf.fill_holes(compact(v, kept), fair=fair)
+                    m = evaluate_fill(v, kept, removed, ov, of, n_samples=n_samples, emd_samples=16,
+                                      check_intersections=False)
+                    chamfers.append(1e3 * m["chamfer"] / m["diagonal"])
+                    chosen.append("/".join(sorted({str(h.fairing) for h in report.holes if h.status == "filled"})))
+                row = dict(surface=surface, share=share, tool=f"holefill {fair}", chamfers=chamfers, fairings=chosen,
+                           spread=max(chamfers) / min(chamfers) - 1)
+                log(f"{surface} {100 * share:g} % {fair}: " + " / ".join(f"{c:.2f} ({k})" for c, k in zip(chamfers, chosen))
+                    + f", spread {row['spread']:.0%}")
+                rows.append(row)
+    return rows
+
+
+def sphere_table(rows: List[dict]) -> List[str]:
+    """Markdown: per surface, cap and variant the Chamfer at each resolution and the spread."""
+    out = ["| surface | cap | variant | 1x / 4x / 16x | spread |", "|---|---:|---|---|---:|"]
+    for r in rows:
+        cells = " / ".join(f"{c:.2f}" for c in r["chamfers"])
+        if len(r["chamfers"]) < len(SPHERE_LEVELS):
+            cells = "– / " + cells
+        out.append(f"| {r['surface']} | {100 * r['share']:g} % | {r['tool']} | {cells} | {100 * r['spread']:.0f} % |")
+    return out
+
+
 def _median(rows: List[dict], tool: str, **where) -> float:
     values = [r["chamfer"] for r in rows if r["tool"] == tool and r["closed"]
               and all(r[k] == v for k, v in where.items())]
@@ -160,7 +247,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--models-dir", type=Path, default=None)
     p.add_argument("--cache", type=Path, default=None, help="JSON file of the peers' results, reused and extended")
     p.add_argument("--csv", type=Path, default=None)
+    p.add_argument("--spheres", nargs="*", default=None, choices=SPHERE_SURFACES,
+                   help="measure the generated sphere set instead (all surfaces where none is named)")
     a = p.parse_args(argv)
+    if a.spheres is not None:
+        rows = sphere_rows(a.spheres or SPHERE_SURFACES, a.variants, max(a.samples, 4096), lambda s: print(s, flush=True))
+        print("\n".join(sphere_table(rows)))
+        return 0
     rows = measure(a.models, a.ratios, a.seeds, a.variants, a.peers, a.models_dir or default_models_dir(), a.cache,
                    a.samples, lambda s: print(s, flush=True))
     if a.csv is not None and rows:
