@@ -17,8 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -148,34 +146,40 @@ print(json.dumps(dict(seconds=seconds, report_seconds=report.seconds, peak_mb=pe
 """
 
 
-def _holefill_command() -> List[str]:
-    exe = Path(sys.executable).with_name("holefill")
-    if exe.exists():
-        return [str(exe)]
-    found = shutil.which("holefill")
-    return [found] if found else [sys.executable, "-m", "holefill_rs.cli"]
+# ``holefill ARGS...`` as its console script runs it (``holefill_rs.cli.main``), that then
+# writes the process's peak resident set (MiB, VmHWM) to the file argv[1]. The peak is read
+# by the process itself because the ``ru_maxrss`` that ``wait4`` gives the parent counts the
+# memory of the process the command was started from, until its exec (measured from this
+# benchmark, which holds the generated mesh, even ``/bin/true`` "peaked" at 1.4 GB).
+_HOLEFILL_CHILD = r"""
+import sys
+result = sys.argv[1]
+sys.argv = ["holefill"] + sys.argv[2:]
+from holefill_rs.cli import main
+try:
+    code = main()
+finally:
+    with open("/proc/self/status") as f:
+        peak = next(int(line.split()[1]) / 1024.0 for line in f if line.startswith("VmHWM:"))
+    with open(result, "w") as f:
+        f.write(repr(peak))
+sys.exit(code)
+"""
 
 
-def _run_measured(cmd: List[str], timeout: float) -> Tuple[int, float, float, str]:
-    """Runs ``cmd``; returns its exit status, wall seconds, peak resident set (MiB) and
-    standard output."""
+def _run_measured(cmd: List[str], timeout: float) -> Tuple[int, float, str]:
+    """Runs ``cmd``; returns its exit status, wall seconds and standard output."""
     out = tempfile.TemporaryFile()
     started = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
-    deadline = started + timeout
-    while True:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid:
-            break
-        if time.perf_counter() > deadline:
-            proc.kill()
-            pid, status, usage = os.wait4(proc.pid, 0)
-            break
-        time.sleep(0.01)
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
     wall = time.perf_counter() - started
-    proc.returncode = os.waitstatus_to_exitcode(status)
     out.seek(0)
-    return proc.returncode, wall, usage.ru_maxrss / 1024.0, out.read().decode(errors="replace")
+    return proc.returncode, wall, out.read().decode(errors="replace")
 
 
 def _small_mesh(path: Path) -> None:
@@ -208,7 +212,7 @@ def measure(faces: int = FACES, holes: int = HOLES, seed: int = 0, timeout: floa
         _small_mesh(warm)
         row["input_ply_mb"] = ply.stat().st_size / 2**20
         del v, f
-        code, wall, peak, text = _run_measured([sys.executable, "-c", _FILL_CHILD, str(arrays), str(warm)], timeout)
+        code, _, text = _run_measured([sys.executable, "-c", _FILL_CHILD, str(arrays), str(warm)], timeout)
         if code == 0:
             fill = json.loads(text.strip().splitlines()[-1])
             row.update(fill_seconds=fill["seconds"], fill_report_seconds=fill["report_seconds"],
@@ -219,8 +223,11 @@ def measure(faces: int = FACES, holes: int = HOLES, seed: int = 0, timeout: floa
                 f"{fill['filled']} of {fill['holes']} holes filled")
         else:
             row["fill_error"] = text.strip().splitlines()[-1] if text.strip() else f"exit status {code}"
-        code, wall, peak, text = _run_measured(_holefill_command() + ["fill", str(ply), "-o", str(out), "-q"], timeout)
+        peak_file = tmp / "peak"
+        code, wall, text = _run_measured([sys.executable, "-c", _HOLEFILL_CHILD, str(peak_file), "fill", str(ply),
+                                          "-o", str(out), "-q"], timeout)
         if code == 0 and out.exists():
+            peak = float(peak_file.read_text())
             row.update(end_to_end_seconds=wall, end_to_end_peak_mb=peak)
             log(f"scale: holefill fill end to end {wall:.2f} s, peak {peak:.0f} MiB")
         else:
