@@ -315,6 +315,46 @@ fn clean_maps<'py>(
     ))
 }
 
+/// The [`FillOptions`] of the arguments of [`fill_holes`] and [`fill_file`], the method
+/// and the fairing by their names.
+#[allow(clippy::too_many_arguments)]
+fn fill_options(
+    py: Python<'_>,
+    method: &str,
+    max_hole_edges: Option<usize>,
+    max_hole_diameter: Option<f64>,
+    keep_borders: bool,
+    holes: Option<Vec<usize>>,
+    threads: Option<usize>,
+    fair: &str,
+    refine: bool,
+    density: f64,
+    clean_first: bool,
+    fill_pierced_loops: bool,
+) -> PyResult<FillOptions> {
+    let Some(method) = FillMethod::from_name(method) else {
+        let names: Vec<&str> = FillMethod::ALL.iter().map(|m| m.name()).collect();
+        return Err(mesh_error(py, format!("unknown fill method '{method}' (choose from {})", names.join(", "))));
+    };
+    let Some(fairing) = Fairing::from_name(fair) else {
+        let names: Vec<&str> = Fairing::ALL.iter().map(|f| f.name()).collect();
+        return Err(mesh_error(py, format!("unknown fairing '{fair}' (choose from {})", names.join(", "))));
+    };
+    Ok(FillOptions {
+        method,
+        max_hole_edges,
+        max_hole_diameter,
+        keep_borders,
+        holes,
+        threads,
+        fairing,
+        refine,
+        density,
+        clean_first,
+        fill_pierced_loops,
+    })
+}
+
 /// Fills holes; returns `(vertices, faces, report_json)`. The first vertices and faces of
 /// the result are the input's (cleaned with `clean_first`), unchanged and in order.
 #[pyfunction]
@@ -338,31 +378,66 @@ fn fill_holes<'py>(
     clean_first: bool,
     fill_pierced_loops: bool,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>, String)> {
-    let Some(method) = FillMethod::from_name(method) else {
-        let names: Vec<&str> = FillMethod::ALL.iter().map(|m| m.name()).collect();
-        return Err(mesh_error(py, format!("unknown fill method '{method}' (choose from {})", names.join(", "))));
-    };
-    let Some(fairing) = Fairing::from_name(fair) else {
-        let names: Vec<&str> = Fairing::ALL.iter().map(|f| f.name()).collect();
-        return Err(mesh_error(py, format!("unknown fairing '{fair}' (choose from {})", names.join(", "))));
-    };
+    let options = fill_options(
+        py, method, max_hole_edges, max_hole_diameter, keep_borders, holes, threads, fair, refine, density,
+        clean_first, fill_pierced_loops,
+    )?;
     let mesh = mesh_from_arrays(py, vertices, faces)?;
-    let options = FillOptions {
-        method,
-        max_hole_edges,
-        max_hole_diameter,
-        keep_borders,
-        holes,
-        threads,
-        fairing,
-        refine,
-        density,
-        clean_first,
-        fill_pierced_loops,
-    };
     let (filled, report) = run(py, move || crate::fill_holes(&mesh, &options))?;
     let (v, f) = mesh_to_arrays(py, filled)?;
     Ok((v, f, report.to_json()))
+}
+
+/// What [`fill_file`] did: the report's JSON when it wrote the output, or the arrays of
+/// the input (as [`read_mesh`] gives them) when the file carries attributes.
+type FilledFile<'py> = (Option<String>, Option<FileArrays<'py>>);
+
+/// Reads the mesh file `input`, fills its holes and writes the result to `output`
+/// atomically (binary PLY and STL), all in the core, the mesh never crossing into numpy:
+/// `(report_json, None)`. A file that carries attributes (which the Python side carries
+/// over to the new vertices) is neither filled nor written: `(None, arrays)`, its arrays
+/// as [`read_mesh`] returns them. Options as for [`fill_holes`].
+#[pyfunction]
+#[pyo3(signature = (input, output, *, method="auto", max_hole_edges=None, max_hole_diameter=None,
+    keep_borders=false, holes=None, threads=None, fair="auto", refine=true, density=1.0,
+    clean_first=false, fill_pierced_loops=true))]
+#[allow(clippy::too_many_arguments)]
+fn fill_file<'py>(
+    py: Python<'py>,
+    input: String,
+    output: String,
+    method: &str,
+    max_hole_edges: Option<usize>,
+    max_hole_diameter: Option<f64>,
+    keep_borders: bool,
+    holes: Option<Vec<usize>>,
+    threads: Option<usize>,
+    fair: &str,
+    refine: bool,
+    density: f64,
+    clean_first: bool,
+    fill_pierced_loops: bool,
+) -> PyResult<FilledFile<'py>> {
+    let options = fill_options(
+        py, method, max_hole_edges, max_hole_diameter, keep_borders, holes, threads, fair, refine, density,
+        clean_first, fill_pierced_loops,
+    )?;
+    let outcome = run(py, move || {
+        let file = crate::io::read_mesh(&input)?;
+        if !file.attributes.is_empty() {
+            return Ok(Err(file));
+        }
+        let (filled, report) = crate::fill_holes(&file.mesh, &options)?;
+        drop(file);
+        crate::cancel::check()?;
+        let written = crate::io::MeshFile { mesh: filled, attributes: crate::io::Attributes::default() };
+        crate::io::write_mesh(&output, &written, false)?;
+        Ok(Ok(report.to_json()))
+    })?;
+    match outcome {
+        Ok(report) => Ok((Some(report), None)),
+        Err(file) => Ok((None, Some(file_arrays(py, file)?))),
+    }
 }
 
 /// What `repair` hands Python: the mesh, the report's JSON, the vertex and face maps and
@@ -677,6 +752,11 @@ type FileArrays<'py> = (
 #[pyfunction]
 fn read_mesh<'py>(py: Python<'py>, path: String) -> PyResult<FileArrays<'py>> {
     let file = run(py, move || crate::io::read_mesh(&path))?;
+    file_arrays(py, file)
+}
+
+/// The arrays of a file read (see [`FileArrays`]).
+fn file_arrays<'py>(py: Python<'py>, file: crate::io::MeshFile) -> PyResult<FileArrays<'py>> {
     let (v, f) = mesh_to_arrays(py, file.mesh)?;
     let attributes = file.attributes;
     let vertex = PyList::empty(py);
@@ -813,6 +893,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vertex_normals, m)?)?;
     m.add_function(wrap_pyfunction!(patch_borders, m)?)?;
     m.add_function(wrap_pyfunction!(fill_holes, m)?)?;
+    m.add_function(wrap_pyfunction!(fill_file, m)?)?;
     m.add_function(wrap_pyfunction!(repair, m)?)?;
     m.add_function(wrap_pyfunction!(laplacian_triplets, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi_areas, m)?)?;

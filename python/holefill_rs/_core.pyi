@@ -68,6 +68,27 @@ def fill_holes(
     of the report has ``refined``, ``fairing`` and ``shape_note`` (why a finished patch was
     dropped for a less finished one, or null)."""
 
+def fill_file(
+    input: str,
+    output: str,
+    *,
+    method: str = "auto",
+    max_hole_edges: Optional[int] = None,
+    max_hole_diameter: Optional[float] = None,
+    keep_borders: bool = False,
+    holes: Optional[List[int]] = None,
+    threads: Optional[int] = None,
+    fair: str = "auto",
+    refine: bool = True,
+    density: float = 1.0,
+    clean_first: bool = False,
+    fill_pierced_loops: bool = True,
+) -> Tuple[Optional[str], Optional[tuple]]:
+    """Reads the mesh file ``input``, fills it as :func:`fill_holes` does and writes the
+    result to ``output`` atomically (binary PLY and STL), all in the core: ``(report_json,
+    None)``. A file that carries attributes is neither filled nor written: ``(None,
+    arrays)``, its arrays as :func:`read_mesh` returns them."""
+
 def repair(
     vertices: npt.NDArray[np.float64],
     faces: npt.NDArray[np.int64],

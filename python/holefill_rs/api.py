@@ -244,13 +244,10 @@ def fill_holes(
         fair=fair, refine=bool(refine), density=float(density), clean_first=bool(clean_first),
         fill_pierced_loops=bool(fill_pierced_loops),
     )
-    data = json.loads(raw)
+    data = _report_data(raw)
     if guide != "fairing":  # guide="learned": new vertices moved to the learned completion (torch)
         from .learn.guide import guide_by_completion
         v = guide_by_completion(v, f, data["input_vertices"], data["input_faces"], guide)
-    data["holes"] = [HoleFill(**h) for h in data["holes"]]
-    if data["clean"] is not None:
-        data["clean"] = CleanReport(**data["clean"])
     if detail:
         v = _recover_detail(v, f, data, eta, detail_radius)
     if not carrying:
@@ -266,6 +263,16 @@ def fill_holes(
     attrs, attr_report = carry.after_fill(attrs, v, f, data["input_vertices"], data["input_faces"])
     data["attributes"] = attr_report if clean_attr_report is None else _merged(clean_attr_report, attr_report)
     return _with_attributes(mesh, v, f, attrs), FillReport(**data)
+
+
+def _report_data(raw: str) -> dict:
+    """The core's fill report (JSON) as the fields of :class:`FillReport`: the holes as
+    :class:`HoleFill`, the cleaning as :class:`CleanReport`."""
+    data = json.loads(raw)
+    data["holes"] = [HoleFill(**h) for h in data["holes"]]
+    if data["clean"] is not None:
+        data["clean"] = CleanReport(**data["clean"])
+    return data
 
 
 def _recover_detail(v: np.ndarray, f: np.ndarray, data: dict, eta, detail_radius) -> np.ndarray:

@@ -193,8 +193,15 @@ def cmd_fill(args, console: Console) -> int:
     _check_output_path(args.output)
     if args.figure:
         _check_figure_path(args.figure, args.detail)
-    with console.stage("reading", 1, 3):
-        mesh = io.load_mesh(args.input, attributes=True)
+    mesh = None
+    if not args.figure and not args.detail and args.guide == "fairing":
+        with console.stage("reading, filling holes, writing", 1, 1):
+            report, mesh = _fill_in_core(args)
+        if report is not None:
+            return _tell_fill(args, console, report)
+    if mesh is None:
+        with console.stage("reading", 1, 3):
+            mesh = io.load_mesh(args.input, attributes=True)
     with console.stage("filling holes", 2, 3):
         filled, report = api.fill_holes(mesh, holes=args.holes, threads=args.threads, **_fill_options(args))
     with console.stage("writing", 3, 3):
@@ -205,8 +212,36 @@ def cmd_fill(args, console: Console) -> int:
                                        **{**_fill_options(args), "detail": False})
             save_detail_figure(mesh[:2], smooth[:2], filled[:2], report, args.figure)
         io.save_mesh(args.output, *filled[:2], attributes=filled[2])
-        if args.report:
-            write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
+    return _tell_fill(args, console, report)
+
+
+def _fill_in_core(args):
+    """``holefill fill``'s read, fill and write in the core (``_core.fill_file``: the mesh
+    never becomes numpy arrays): ``(report, None)`` once the output is written, or ``(None,
+    mesh)`` with the file's ``(vertices, faces, attributes)`` when it carries attributes
+    (they are carried over in Python)."""
+    from . import _core, api, io
+    from .carry import AttributeReport
+
+    options = _fill_options(args)
+    for key in ("detail", "eta", "detail_radius", "guide"):
+        del options[key]
+    holes = None if args.holes is None else [int(i) for i in args.holes]
+    try:
+        raw, arrays = _core.fill_file(args.input, args.output, holes=holes, threads=args.threads, **options)
+    except UnicodeEncodeError:
+        raise io._error("read", args.input, "the path cannot be encoded") from None
+    if raw is None:
+        return None, (*arrays[:2], io._to_attributes(*arrays[2:]))
+    data = api._report_data(raw)
+    data["attributes"] = AttributeReport()
+    return api.FillReport(**data), None
+
+
+def _tell_fill(args, console: Console, report) -> int:
+    """Writes ``--report`` and tells what ``holefill fill`` did; its exit status."""
+    if args.report:
+        write_json(args.report, {"input": str(args.input), "output": str(args.output), **report.to_dict()})
     console.info(
         f"{args.input}: {len(report.holes)} hole(s): {report.filled} filled, {report.left_open} left open, "
         f"{report.excluded} excluded; {report.input_faces} -> {report.output_faces} faces; wrote {args.output}"

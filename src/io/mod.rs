@@ -308,7 +308,11 @@ pub fn write_mesh(path: impl AsRef<Path>, file: &MeshFile, ascii: bool) -> Resul
     write_atomic(path, &bytes)
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename.
+/// Bytes written between two checks for cancellation in [`write_atomic`].
+const WRITE_PIECE: usize = 8 << 20;
+
+/// Writes `bytes` to `path` through a temporary file, synced, and a rename, then syncs the
+/// directory. A cancelled call ([`crate::cancel`]) stops between pieces and leaves nothing.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if path.is_dir() {
         return Err(file_error("write", path, "is a directory"));
@@ -325,12 +329,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let temporary = directory.join(format!(".{base}.{}.{stamp:x}.tmp", std::process::id()));
     let outcome = (|| -> std::io::Result<()> {
         let mut out = std::fs::OpenOptions::new().write(true).create_new(true).open(&temporary)?;
-        out.write_all(bytes)?;
+        // in pieces, so that a cancelled call (crate::cancel) stops and removes the file
+        for piece in bytes.chunks(WRITE_PIECE) {
+            if crate::cancel::check().is_err() {
+                return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "cancelled"));
+            }
+            out.write_all(piece)?;
+        }
         out.sync_all()?;
         if let Ok(existing) = std::fs::metadata(path) {
             std::fs::set_permissions(&temporary, existing.permissions())?;
         }
-        std::fs::rename(&temporary, path)
+        std::fs::rename(&temporary, path)?;
+        // the rename is durable once the directory is synced (where it can be opened)
+        if let Ok(dir) = std::fs::File::open(&directory) {
+            let _ = dir.sync_all();
+        }
+        Ok(())
     })();
     if let Err(err) = outcome {
         let _ = std::fs::remove_file(&temporary);

@@ -5,7 +5,9 @@
 //! explicit `next`/`prev` pointers, so boundary loops and one-ring circulation need no
 //! special cases.
 
-use super::topology::EdgeGroups;
+use std::borrow::Cow;
+
+use super::topology::{DisjointSets, EdgeGroups};
 use super::Mesh;
 use crate::error::{Error, Result};
 
@@ -143,27 +145,28 @@ fn label_fans(origin: &mut [u32], twin: &[u32], n_vertices: usize) -> (Vec<u32>,
 
 /// Components of the faces joined across `twin` (of the interior half-edges, INVALID where
 /// unpaired): the component of each face, numbered in order of their smallest face, and
-/// their number.
+/// their number. A union-find over the faces in order (the smallest member is a set's
+/// root), so the twins are read in order and not in the scattered order of a search.
 fn components_across_twins(twin: &[u32]) -> (Vec<u32>, usize) {
     let n = twin.len() / 3;
+    let mut sets = DisjointSets::new(n);
+    for (h, &t) in twin.iter().enumerate() {
+        if t != INVALID && (t as usize) < h {
+            sets.union((h / 3) as u32, t / 3);
+        }
+    }
+    // a root comes before the other members of its set: one pass numbers the roots in
+    // order of their smallest face and gives every face its root's number
     let mut component = vec![INVALID; n];
     let mut count = 0u32;
-    let mut stack = Vec::new();
-    for seed in 0..n {
-        if component[seed] != INVALID {
-            continue;
+    for f in 0..n {
+        let root = sets.find(f as u32) as usize;
+        if root == f {
+            component[f] = count;
+            count += 1;
+        } else {
+            component[f] = component[root];
         }
-        component[seed] = count;
-        stack.push(seed as u32);
-        while let Some(f) = stack.pop() {
-            for &t in &twin[3 * f as usize..3 * f as usize + 3] {
-                if t != INVALID && component[t as usize / 3] == INVALID {
-                    component[t as usize / 3] = count;
-                    stack.push(t / 3);
-                }
-            }
-        }
-        count += 1;
     }
     (component, count as usize)
 }
@@ -181,21 +184,25 @@ impl HalfEdgeMesh {
         let n_vertices = mesh.positions.len();
         let mut report = NonManifoldReport::default();
 
-        // Faces that enter the structure, and the input face of each.
-        let mut input_face = Vec::with_capacity(mesh.triangles.len());
-        let mut tris: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len());
-        for (f, t) in mesh.triangles.iter().enumerate() {
-            if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
-                report.degenerate_faces += 1;
-            } else {
-                input_face.push(f as u32);
-                tris.push(*t);
-            }
-        }
+        // Faces that enter the structure (the input's own list when none repeats a
+        // vertex, the usual case), and the input face of each.
+        let repeats = |t: &[u32; 3]| t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
+        report.degenerate_faces = mesh.triangles.iter().filter(|t| repeats(t)).count();
+        let (input_face, tris): (Vec<u32>, Cow<'_, [[u32; 3]]>) = if report.degenerate_faces == 0 {
+            ((0..mesh.triangles.len() as u32).collect(), Cow::Borrowed(&mesh.triangles[..]))
+        } else {
+            let (faces, kept): (Vec<u32>, Vec<[u32; 3]>) = mesh
+                .triangles
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| !repeats(t))
+                .map(|(f, t)| (f as u32, *t))
+                .unzip();
+            (faces, Cow::Owned(kept))
+        };
         let n_faces = tris.len();
         let n_interior = 3 * n_faces;
         let edges = EdgeGroups::build(n_vertices, &tris)?;
-        let mut origin: Vec<u32> = tris.iter().flat_map(|t| t.iter().copied()).collect();
 
         // Pair half-edges of the same undirected edge that run in opposite directions.
         let mut twin = vec![INVALID; n_interior];
@@ -226,6 +233,12 @@ impl HalfEdgeMesh {
             }
         }
         drop(edges);
+        // origin and twin get room for the boundary half-edges (one per unpaired one) once
+        let unpaired = twin.iter().filter(|&&t| t == INVALID).count();
+        twin.reserve_exact(unpaired);
+        let mut origin: Vec<u32> = Vec::with_capacity(n_interior + unpaired);
+        origin.extend_from_slice(tris.as_flattened());
+        drop(tris);
 
         // the fans of the vertices, and beside them the components (both need only twins)
         let ((original_vertex, split_vertex), (face_component, n_components)) = rayon::join(
