@@ -280,3 +280,15 @@ fn shared_models_have_their_known_holes() {
         assert_eq!(found, 0, "{name} is closed");
     }
 }
+
+#[test]
+fn face_components_are_numbered_by_their_smallest_face() {
+    // faces 0 and 3 form a quad, face 1 stands alone, faces 2 and 4 form another quad
+    let q = |x: f64| [[x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x + 1.0, 1.0, 0.0], [x, 1.0, 0.0]];
+    let positions: Vec<[f64; 3]> = q(0.0).into_iter().chain(q(3.0)).chain(q(6.0)).collect();
+    let m = mesh(&positions, &[[0, 1, 2], [4, 5, 6], [8, 9, 10], [0, 2, 3], [8, 10, 11]]);
+    let he = split(&m);
+    let (component, count) = he.face_components();
+    assert_eq!(count, 3);
+    assert_eq!(component, &[0, 1, 2, 0, 2]);
+}

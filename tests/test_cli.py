@@ -177,3 +177,41 @@ def test_fill_strict_exit_status(tmp_path):
     hf.save_mesh(str(path), *grid(4, removed={(1, 1)}))
     r = run_cli("fill", path, "-o", tmp_path / "o.ply", "--strict", "--keep-borders")
     assert r.returncode == 0, r.stderr
+
+
+def _without_timings(report: dict) -> dict:
+    report = {k: v for k, v in report.items() if k not in ("seconds", "input", "output")}
+    report["holes"] = [{k: v for k, v in h.items() if k != "seconds"} for h in report["holes"]]
+    return report
+
+
+def test_fill_in_the_core_writes_what_the_python_path_writes(tmp_path):
+    # a file without attributes is read, filled and written in the core; the output and the
+    # report are those of load_mesh + fill_holes + save_mesh
+    path = tmp_path / "g.ply"
+    hf.save_mesh(str(path), *grid(8, removed={(1, 1), (2, 5), (5, 3), (6, 6)}))
+    out, rep = tmp_path / "o.ply", tmp_path / "o.json"
+    r = run_cli("fill", path, "-o", out, "--report", rep, "--keep-borders")
+    assert r.returncode == 0, r.stderr
+    (v, f, _), report = hf.fill_holes(hf.load_mesh(str(path), attributes=True), keep_borders=True)
+    hf.save_mesh(str(tmp_path / "p.ply"), v, f)
+    assert out.read_bytes() == (tmp_path / "p.ply").read_bytes()
+    expected = report.to_dict()
+    assert expected["attributes"] is not None
+    assert _without_timings(json.loads(rep.read_text())) == _without_timings(expected)
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_fill_carries_the_colours_of_a_file_that_has_them(tmp_path):
+    # a file with attributes takes the Python path, read once: the colours come back
+    v, f = grid(6, removed={(2, 2)})
+    colours = np.tile(np.array([[10, 200, 30]], dtype=np.uint8), (len(v), 1))
+    path = tmp_path / "c.ply"
+    hf.save_mesh(str(path), v, f, attributes=hf.Attributes(vertex={"color": colours}))
+    out = tmp_path / "o.ply"
+    r = run_cli("fill", path, "-o", out, "--keep-borders")
+    assert r.returncode == 0, r.stderr
+    fv, ff, attrs = hf.load_mesh(str(out), attributes=True)
+    assert len(ff) > len(f)
+    assert np.array_equal(attrs.vertex["color"][: len(v)], colours)
+    assert len(attrs.vertex["color"]) == len(fv)

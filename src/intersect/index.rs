@@ -49,14 +49,13 @@ fn spread_bits(x: u32) -> u64 {
 }
 
 impl FaceTree {
-    /// Indexes faces `0..boxes.len()` by their boxes; empty boxes ([`Aabb::EMPTY`]) are
-    /// left out.
-    fn build(boxes: &[Aabb]) -> FaceTree {
-        let is_indexed = |b: &Aabb| b.min.x <= b.max.x;
-        let bounds = boxes
-            .iter()
-            .filter(|b| is_indexed(b))
-            .fold(Aabb::EMPTY, |a, b| a.union(b));
+    /// Indexes faces `0..n` by their boxes, `face_box(f)` (`None` leaves face `f` out, as
+    /// does an empty box). The boxes are computed again where they are needed, three times
+    /// each, rather than kept: for a large mesh their array would be larger than the whole
+    /// index (48 bytes a face).
+    fn build(n: usize, face_box: impl Fn(usize) -> Option<Aabb>) -> FaceTree {
+        let indexed_box = |f: usize| face_box(f).filter(|b| b.min.x <= b.max.x);
+        let bounds = (0..n).filter_map(indexed_box).fold(Aabb::EMPTY, |a, b| a.union(&b));
         let extent = bounds.max - bounds.min;
         let cells = (1u32 << MORTON_BITS) as f64;
         let scale = DVec3::from_array(
@@ -66,10 +65,8 @@ impl FaceTree {
         );
         let top = DVec3::splat(cells - 1.0);
         // (code, face) in one word, so the sort is deterministic and cheap
-        let mut keys: Vec<u64> = boxes
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| is_indexed(b))
+        let mut keys: Vec<u64> = (0..n)
+            .filter_map(|f| indexed_box(f).map(|b| (f, b)))
             .map(|(f, b)| {
                 // clamped as floats (NaN goes to 0), so the casts are plain truncations
                 let q = ((b.center() - bounds.min) * scale)
@@ -88,7 +85,8 @@ impl FaceTree {
             .chunks(LEAF_FACES)
             .map(|leaf| {
                 leaf.iter()
-                    .fold(Aabb::EMPTY, |a, &f| a.union(&boxes[f as usize]))
+                    .filter_map(|&f| indexed_box(f as usize))
+                    .fold(Aabb::EMPTY, |a, b| a.union(&b))
             })
             .collect();
         while level.len() > 1 {
@@ -121,11 +119,7 @@ impl<'a> TriangleIndex<'a> {
     /// Indexes `triangles` over `positions`; triangles that repeat a vertex or refer to a
     /// missing one are left out (they can intersect nothing).
     pub fn new(positions: &'a [[f64; 3]], triangles: &'a [[u32; 3]]) -> TriangleIndex<'a> {
-        let boxes: Vec<Aabb> = triangles
-            .iter()
-            .map(|&t| triangle_box(positions, t).unwrap_or(Aabb::EMPTY))
-            .collect();
-        let tree = FaceTree::build(&boxes);
+        let tree = FaceTree::build(triangles.len(), |f| triangle_box(positions, triangles[f]));
         TriangleIndex {
             positions,
             triangles,
