@@ -22,3 +22,14 @@ def test_wavy_torus_has_the_holes_asked_for_and_nothing_else_open():
     # the same seed, the same mesh
     v2, f2 = bench_scale.wavy_torus_with_holes(faces=40_000, holes=60, seed=3, max_edges=60)
     assert np.array_equal(v, v2) and np.array_equal(f, f2)
+
+
+def test_the_commands_peak_is_its_own_not_the_parents():
+    # wait4's ru_maxrss would count the memory this process holds (it did: 1.4 GB for
+    # /bin/true); the command's own peak does not
+    held = np.ones(600 * 2**20 // 8)
+    code, wall, peak, text = bench_scale.run_holefill(["--help"], timeout=120)
+    assert code == 0, text
+    assert "fill" in text and wall > 0
+    assert 10 < peak < 300, peak
+    assert held.sum() == len(held)

@@ -182,6 +182,16 @@ def _run_measured(cmd: List[str], timeout: float) -> Tuple[int, float, str]:
     return proc.returncode, wall, out.read().decode(errors="replace")
 
 
+def run_holefill(args: List[str], timeout: float) -> Tuple[int, float, float, str]:
+    """Runs ``holefill ARGS`` (:data:`_HOLEFILL_CHILD`); returns its exit status, wall
+    seconds (process start to exit), its own peak resident set (MiB) and its output."""
+    with tempfile.TemporaryDirectory(prefix="holefill-peak-") as tmp:
+        peak_file = Path(tmp) / "peak"
+        code, wall, text = _run_measured([sys.executable, "-c", _HOLEFILL_CHILD, str(peak_file), *args], timeout)
+        peak = float(peak_file.read_text()) if peak_file.exists() else float("nan")
+    return code, wall, peak, text
+
+
 def _small_mesh(path: Path) -> None:
     from .. import io
 
@@ -223,11 +233,8 @@ def measure(faces: int = FACES, holes: int = HOLES, seed: int = 0, timeout: floa
                 f"{fill['filled']} of {fill['holes']} holes filled")
         else:
             row["fill_error"] = text.strip().splitlines()[-1] if text.strip() else f"exit status {code}"
-        peak_file = tmp / "peak"
-        code, wall, text = _run_measured([sys.executable, "-c", _HOLEFILL_CHILD, str(peak_file), "fill", str(ply),
-                                          "-o", str(out), "-q"], timeout)
+        code, wall, peak, text = run_holefill(["fill", str(ply), "-o", str(out), "-q"], timeout)
         if code == 0 and out.exists():
-            peak = float(peak_file.read_text())
             row.update(end_to_end_seconds=wall, end_to_end_peak_mb=peak)
             log(f"scale: holefill fill end to end {wall:.2f} s, peak {peak:.0f} MiB")
         else:
