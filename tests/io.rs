@@ -216,6 +216,22 @@ fn file_errors_name_the_file_on_one_line() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn a_cancelled_write_leaves_nothing() {
+    let dir = std::env::temp_dir().join(format!("holefill-io-cancel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = MeshFile { mesh: tetrahedron(), attributes: Attributes::default() };
+    let flag = holefill::cancel::Cancel::new();
+    flag.cancel();
+    let err = flag.run(|| write_mesh(dir.join("out.ply"), &file, false)).unwrap_err().to_string();
+    assert!(err.contains("out.ply") && err.contains("cancelled"), "{err}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // not cancelled, the same write is made
+    holefill::cancel::Cancel::new().run(|| write_mesh(dir.join("out.ply"), &file, false)).unwrap();
+    assert_eq!(read_mesh(dir.join("out.ply")).unwrap(), file);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
