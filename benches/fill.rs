@@ -1,6 +1,7 @@
 //! Fill benchmarks: a 5,000-edge loop by cdt and auto (the fill alone: the refined and
 //! faired patch of such a loop has about 10^6 triangles, which `make bench`'s scaling
-//! series measures), the 796-edge outline of a wavy sheet (a pillow behind it, refined and
+//! series measures), the 500-edge hole of a 300k-face wavy torus (the largest hole of the
+//! scale benchmark), the 796-edge outline of a wavy sheet (a pillow behind it, refined and
 //! faired), a 464-edge opening full of other parts (given up), and every hole of the bunny
 //! with the defaults (alone, and after the non-destructive cleaning, which `clean_first`
 //! does).
@@ -32,6 +33,36 @@ fn big_loop(n: usize) -> Mesh {
         triangles.push([b, d, c]);
     }
     Mesh::new(positions, triangles).expect("valid annulus")
+}
+
+/// The wavy torus of the Python scale benchmark (`holefill_rs.bench.scale`), a grid of
+/// `2m × m` quads each split in two with its tube's radius rippled, here with one disc of
+/// grid cells of radius `rho` cut out (a loop of about `8 rho` edges): about 300,000 faces
+/// with a 500-edge hole for `m = 285, rho = 62.5`.
+fn wavy_torus_with_hole(m: usize, rho: f64) -> Mesh {
+    let n = 2 * m;
+    let (big, small) = (1.0, 0.4);
+    let mut positions = Vec::with_capacity(n * m);
+    for i in 0..n {
+        for j in 0..m {
+            let (u, w) = (std::f64::consts::TAU * i as f64 / n as f64, std::f64::consts::TAU * j as f64 / m as f64);
+            let tube = small * (1.0 + 0.08 * (7.0 * u).sin() * (5.0 * w).sin());
+            positions.push([(big + tube * w.cos()) * u.cos(), (big + tube * w.cos()) * u.sin(), tube * w.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % n) * m + j % m) as u32;
+    let (ci, cj) = (n as f64 / 3.0, m as f64 / 3.0);
+    let mut triangles = Vec::with_capacity(2 * n * m);
+    for i in 0..n {
+        for j in 0..m {
+            if (i as f64 - ci).hypot(j as f64 - cj) <= rho {
+                continue;
+            }
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles).expect("valid torus")
 }
 
 /// Appends a closed ellipsoid (centre `c`, semi-axes `r`, `n` latitude steps).
@@ -152,6 +183,14 @@ fn bench_fill(c: &mut Criterion) {
             b.iter(|| fill_holes(&ring, &options).expect("fills"))
         });
     }
+    let torus = wavy_torus_with_hole(285, 62.5);
+    let one_thread = FillOptions {
+        threads: Some(1),
+        ..FillOptions::default()
+    };
+    c.bench_function("fill the 500-edge hole of a 300k-face wavy torus (auto, one thread)", |b| {
+        b.iter(|| fill_holes(&torus, &one_thread).expect("fills"))
+    });
     let sheet = wavy_sheet(199);
     c.bench_function("fill the 796-edge outline of a wavy sheet (auto)", |b| {
         b.iter(|| fill_holes(&sheet, &FillOptions::default()).expect("fills"))
