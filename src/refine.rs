@@ -97,7 +97,8 @@ enum Flip {
 }
 
 /// The patch as an editable triangle set: loop vertices `0..n_loop` (fixed), new vertices
-/// after them; faces by directed edge.
+/// after them; the faces at each vertex with the directed edge each starts there, so that
+/// the face of an edge is found in the short list of its first vertex (no edge table).
 struct Work {
     pos: Vec<DVec3>,
     /// Target edge length at each vertex: the ring's (times the density), larger at loop
@@ -106,8 +107,10 @@ struct Work {
     n_loop: usize,
     tris: Vec<[u32; 3]>,
     face_alive: Vec<bool>,
-    edge_face: WordMap<(u32, u32), u32>,
-    vertex_faces: Vec<Vec<u32>>,
+    /// At each vertex `v`, `(face, next)` for each live face with a corner at `v`, in the
+    /// order the faces were attached: `next` follows `v` in the face, which is the face
+    /// of the directed edge `v → next` (a patch uses each directed edge once).
+    corners: Vec<Vec<(u32, u32)>>,
     vertex_alive: Vec<bool>,
     /// Pairs `(i, j)`, `i < j`, of loop vertices that the mesh already joins by an edge:
     /// the patch must not join them too.
@@ -148,8 +151,7 @@ impl Work {
             n_loop,
             tris: Vec::with_capacity(2 * triangles.len()),
             face_alive: Vec::with_capacity(2 * triangles.len()),
-            edge_face: WordMap::with_capacity_and_hasher(6 * triangles.len(), Default::default()),
-            vertex_faces: vec![Vec::new(); n],
+            corners: vec![Vec::new(); n],
             vertex_alive: vec![true; n],
             mesh_chords: WordSet::default(),
             live_faces: 0,
@@ -161,7 +163,7 @@ impl Work {
                     "refinement: the patch has an invalid triangle",
                 ));
             }
-            if (0..3).any(|k| w.edge_face.contains_key(&(t[k], t[(k + 1) % 3]))) {
+            if (0..3).any(|k| w.edge_face(t[k], t[(k + 1) % 3]).is_some()) {
                 return Err(Declined::new(
                     "refinement: the patch uses a directed edge twice",
                 ));
@@ -191,22 +193,37 @@ impl Work {
         self.tris.push(t);
         self.face_alive.push(true);
         self.live_faces += 1;
-        for k in 0..3 {
-            self.edge_face.insert((t[k], t[(k + 1) % 3]), f);
-            self.vertex_faces[t[k] as usize].push(f);
-        }
+        self.attach(f, t);
         f
+    }
+
+    /// Records the corners of face `f`, `t`.
+    fn attach(&mut self, f: u32, t: [u32; 3]) {
+        for k in 0..3 {
+            self.corners[t[k] as usize].push((f, t[(k + 1) % 3]));
+        }
+    }
+
+    /// The face of the directed edge `a → b` (the last attached, were there two).
+    fn edge_face(&self, a: u32, b: u32) -> Option<u32> {
+        self.corners[a as usize]
+            .iter()
+            .rev()
+            .find(|c| c.1 == b)
+            .map(|c| c.0)
+    }
+
+    /// The faces with a corner at `v`, in the order they were attached.
+    fn faces_at(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
+        self.corners[v as usize].iter().map(|c| c.0)
     }
 
     fn remove_face(&mut self, f: u32) {
         let t = self.tris[f as usize];
         self.live_faces -= self.face_alive[f as usize] as usize;
         self.face_alive[f as usize] = false;
-        for k in 0..3 {
-            if self.edge_face.get(&(t[k], t[(k + 1) % 3])) == Some(&f) {
-                self.edge_face.remove(&(t[k], t[(k + 1) % 3]));
-            }
-            self.vertex_faces[t[k] as usize].retain(|&g| g != f);
+        for v in t {
+            self.corners[v as usize].retain(|c| c.0 != f);
         }
     }
 
@@ -215,16 +232,13 @@ impl Work {
         self.tris[f as usize] = t;
         self.face_alive[f as usize] = true;
         self.live_faces += 1;
-        for k in 0..3 {
-            self.edge_face.insert((t[k], t[(k + 1) % 3]), f);
-            self.vertex_faces[t[k] as usize].push(f);
-        }
+        self.attach(f, t);
     }
 
     fn add_vertex(&mut self, p: DVec3, size: f64) -> u32 {
         self.pos.push(p);
         self.size.push(size);
-        self.vertex_faces.push(Vec::new());
+        self.corners.push(Vec::new());
         self.vertex_alive.push(true);
         self.pos.len() as u32 - 1
     }
@@ -241,19 +255,19 @@ impl Work {
 
     /// Faces `(a, b, c)` and `(b, a, d)` of an edge with a face on each side.
     fn edge_faces(&self, a: u32, b: u32) -> Option<(u32, u32, u32, u32)> {
-        let f1 = *self.edge_face.get(&(a, b))?;
-        let f2 = *self.edge_face.get(&(b, a))?;
+        let f1 = self.edge_face(a, b)?;
+        let f2 = self.edge_face(b, a)?;
         Some((f1, f2, self.third(f1, a, b), self.third(f2, a, b)))
     }
 
     fn has_edge(&self, a: u32, b: u32) -> bool {
-        self.edge_face.contains_key(&(a, b)) || self.edge_face.contains_key(&(b, a))
+        self.edge_face(a, b).is_some() || self.edge_face(b, a).is_some()
     }
 
     fn neighbors(&self, v: u32) -> Vec<u32> {
-        let mut out: Vec<u32> = self.vertex_faces[v as usize]
-            .iter()
-            .flat_map(|&f| self.tris[f as usize])
+        let mut out: Vec<u32> = self
+            .faces_at(v)
+            .flat_map(|f| self.tris[f as usize])
             .filter(|&u| u != v)
             .collect();
         out.sort_unstable();
@@ -264,7 +278,7 @@ impl Work {
     /// Edges with a face on each side, each once (`a < b`), in face order.
     fn interior_edges(&self) -> Vec<(u32, u32)> {
         let mut out = self.forward_edges();
-        out.retain(|&(a, b)| self.edge_face.contains_key(&(b, a)));
+        out.retain(|&(a, b)| self.edge_face(b, a).is_some());
         out
     }
 
@@ -316,7 +330,7 @@ impl Work {
             let t = self.tris[f as usize];
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
-                if self.edge_face.contains_key(&(b, a)) {
+                if self.edge_face(b, a).is_some() {
                     out.push((a.min(b), a.max(b)));
                 }
             }
@@ -361,11 +375,11 @@ impl Work {
         }) {
             return false;
         }
-        let moved: Vec<(u32, [u32; 3])> = self.vertex_faces[a as usize]
-            .iter()
-            .chain(self.vertex_faces[b as usize].iter())
-            .filter(|&&f| f != f1 && f != f2)
-            .map(|&f| (f, self.tris[f as usize].map(|v| if v == a { b } else { v })))
+        let moved: Vec<(u32, [u32; 3])> = self
+            .faces_at(a)
+            .chain(self.faces_at(b))
+            .filter(|&f| f != f1 && f != f2)
+            .map(|f| (f, self.tris[f as usize].map(|v| if v == a { b } else { v })))
             .collect();
         for &(f, t) in &moved {
             let before = tri_normal(self.points(self.tris[f as usize]));
@@ -425,7 +439,7 @@ impl Work {
     fn relax(&mut self) {
         let mut normals: Vec<DVec3> = Vec::new();
         for v in self.n_loop as u32..self.pos.len() as u32 {
-            if !self.vertex_alive[v as usize] || self.vertex_faces[v as usize].is_empty() {
+            if !self.vertex_alive[v as usize] || self.corners[v as usize].is_empty() {
                 continue;
             }
             let p = self.pos[v as usize];
@@ -434,9 +448,9 @@ impl Work {
             let mut normal = DVec3::ZERO;
             let mut area = 0.0;
             let mut on_loop_edge = false;
-            let faces = &self.vertex_faces[v as usize];
+            let corners = &self.corners[v as usize];
             normals.clear();
-            for &f in faces {
+            for &(f, _) in corners {
                 let t = self.tris[f as usize];
                 let q = self.points(t);
                 let n = tri_normal(q);
@@ -457,7 +471,7 @@ impl Work {
                 continue;
             }
             let centroid = if on_loop_edge {
-                apex * area / faces.len() as f64
+                apex * area / corners.len() as f64
             } else {
                 centroid
             };
@@ -478,7 +492,7 @@ impl Work {
     /// `before`, in the order of its face list) too far.
     fn move_keeps_faces(&self, v: u32, target: DVec3, before: &[DVec3]) -> bool {
         target.is_finite()
-            && self.vertex_faces[v as usize].iter().zip(before).all(|(&f, &before)| {
+            && self.faces_at(v).zip(before).all(|(f, &before)| {
                 let t = self.tris[f as usize];
                 let after = tri_normal(t.map(|u| if u == v { target } else { self.pos[u as usize] }));
                 turns_little(before, after)
@@ -607,9 +621,15 @@ impl Work {
     /// flips are those of full passes. Those later passes go over the edges in the same
     /// order without first asking which have a face on each side ([`Work::forward_edges`]):
     /// the few marked ones are tested, and the test keeps an edge without two faces.
+    ///
+    /// Whether an edge `(a, b)` is marked is asked of the sets only when `a` was the first
+    /// vertex of a marked edge in this pass or the one before (a per-vertex pass stamp):
+    /// most edges of a later pass are passed over without a set lookup.
     fn flip_all(&mut self) {
         let mut recheck: Option<WordSet<(u32, u32)>> = None;
-        for _ in 0..16 {
+        // the last pass (counted from 1) in which each vertex began a marked edge
+        let mut marked_in = vec![0u32; self.pos.len()];
+        for pass in 1..=16u32 {
             let mut next: WordSet<(u32, u32)> = WordSet::default();
             let mut flipped = 0;
             let edges = match recheck {
@@ -618,21 +638,23 @@ impl Work {
             };
             for (a, b) in edges {
                 // marked in the pass before, or by a flip earlier in this pass
-                if recheck
-                    .as_ref()
-                    .is_some_and(|r| !r.contains(&(a, b)) && !next.contains(&(a, b)))
-                {
+                if recheck.as_ref().is_some_and(|r| {
+                    marked_in[a as usize] + 1 < pass || (!r.contains(&(a, b)) && !next.contains(&(a, b)))
+                }) {
                     continue;
                 }
+                let mut mark = |u: u32, v: u32| {
+                    let (u, v) = (u.min(v), u.max(v));
+                    marked_in[u as usize] = pass;
+                    next.insert((u, v));
+                };
                 match self.flip_if_not_delaunay(a, b) {
                     Flip::Kept => {}
-                    Flip::Blocked => {
-                        next.insert((a, b));
-                    }
+                    Flip::Blocked => mark(a, b),
                     Flip::Flipped(c, d) => {
                         flipped += 1;
                         for (u, v) in [(a, c), (c, b), (b, d), (d, a), (c, d)] {
-                            next.insert((u.min(v), u.max(v)));
+                            mark(u, v);
                         }
                     }
                 }
@@ -651,7 +673,7 @@ impl Work {
         }
         let mut interior = Vec::new();
         for v in self.n_loop..self.pos.len() {
-            if self.vertex_alive[v] && !self.vertex_faces[v].is_empty() {
+            if self.vertex_alive[v] && !self.corners[v].is_empty() {
                 map[v] = (self.n_loop + interior.len()) as u32;
                 interior.push(self.pos[v].to_array());
             }
