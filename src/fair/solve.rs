@@ -1,9 +1,11 @@
 //! Assembly helpers and the sparse symmetric positive definite solve of the fairing
 //! systems.
 
+use std::cell::RefCell;
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use glam::DVec3;
@@ -36,10 +38,29 @@ impl LowerColumns {
     }
 }
 
+/// The symbolic factorisation (AMD ordering, elimination tree, supernodes) of the last
+/// system solved on this thread, with the pattern it was made for.
+struct LastSymbolic {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    cholesky: SymbolicCholesky<usize>,
+}
+
+thread_local! {
+    /// Consecutive solves of one pattern — the passes of a thin-plate or triharmonic
+    /// fairing, whose weights change but not their graph, and the steps of implicit
+    /// fairing — share the symbolic factorisation: the numeric one, and so the solution,
+    /// is the same as with a fresh one. One per worker thread, replaced by the next
+    /// pattern.
+    static LAST_SYMBOLIC: RefCell<Option<LastSymbolic>> = const { RefCell::new(None) };
+}
+
 /// Solves `A X = B` for a symmetric positive definite `A` given by its lower triangle and
 /// the columns of `b` (column-major, `n × k`, three per right-hand side of points), in
 /// place: one factorisation of faer's sparse Cholesky with an AMD ordering for all
-/// columns, sequential (each hole is one task of the engine's pool).
+/// columns, sequential (each hole is one task of the engine's pool). The symbolic part is
+/// that of the solve before on this thread where the pattern (`col_ptr`, `row_idx`) is the
+/// same.
 pub(crate) fn solve_spd(a: &LowerColumns, b: &mut [f64]) -> Result<(), Declined> {
     let n = a.col_ptr.len() - 1;
     if n == 0 {
@@ -52,17 +73,47 @@ pub(crate) fn solve_spd(a: &LowerColumns, b: &mut [f64]) -> Result<(), Declined>
     if a.values.iter().any(|v| !v.is_finite()) || b.iter().any(|v| !v.is_finite()) {
         return Err(Declined::new("fairing: the system has a non-finite entry"));
     }
-    let failed = |what: &str| Declined::new(format!("fairing: sparse Cholesky failed ({what})"));
     let symbolic =
         SymbolicSparseColMatRef::new_unsorted_checked(n, n, &a.col_ptr, None, &a.row_idx);
-    let matrix = SparseColMatRef::new(symbolic, &a.values);
-    let cholesky = factorize_symbolic_cholesky(
-        symbolic,
-        Side::Lower,
-        SymmetricOrdering::Amd,
-        Default::default(),
-    )
-    .map_err(|e| failed(&format!("{e:?}")))?;
+    LAST_SYMBOLIC.with_borrow_mut(|last| {
+        let same = last
+            .as_ref()
+            .is_some_and(|l| l.col_ptr == a.col_ptr && l.row_idx == a.row_idx);
+        if !same {
+            *last = None;
+            let cholesky = factorize_symbolic_cholesky(
+                symbolic,
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                Default::default(),
+            )
+            .map_err(|e| failed(&format!("{e:?}")))?;
+            *last = Some(LastSymbolic {
+                col_ptr: a.col_ptr.clone(),
+                row_idx: a.row_idx.clone(),
+                cholesky,
+            });
+        }
+        match last {
+            Some(l) => solve_numeric(&l.cholesky, SparseColMatRef::new(symbolic, &a.values), b, columns),
+            None => Err(failed("no symbolic factorisation")),
+        }
+    })
+}
+
+fn failed(what: &str) -> Declined {
+    Declined::new(format!("fairing: sparse Cholesky failed ({what})"))
+}
+
+/// The numeric factorisation of `matrix` with the symbolic one `cholesky`, and the solve
+/// of its `columns` right-hand sides `b` in place.
+fn solve_numeric(
+    cholesky: &SymbolicCholesky<usize>,
+    matrix: SparseColMatRef<'_, usize, f64>,
+    b: &mut [f64],
+    columns: usize,
+) -> Result<(), Declined> {
+    let n = matrix.nrows();
     let mut l_values = vec![0.0f64; cholesky.len_val()];
     let mut work = MemBuffer::try_new(
         cholesky
