@@ -410,9 +410,6 @@ impl Work {
         if c == d || !self.may_join(c, d) {
             return Flip::Kept;
         }
-        if self.has_edge(c, d) {
-            return Flip::Blocked;
-        }
         let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.pos[v as usize]);
         // two acute opposite angles sum to less than 180°: the test below without atan2
         if (pa - pc).dot(pb - pc) > 0.0 && (pb - pd).dot(pa - pd) > 0.0 {
@@ -420,6 +417,11 @@ impl Work {
         }
         if angle_at(pc, pa, pb) + angle_at(pd, pb, pa) <= std::f64::consts::PI + 1e-9 {
             return Flip::Kept;
+        }
+        // asked only of an edge that is not Delaunay: one that is stays so while its faces
+        // stay, so whether its other diagonal exists cannot change what a later pass does
+        if self.has_edge(c, d) {
+            return Flip::Blocked;
         }
         let (t1, t2) = ([a, d, c], [d, b, c]);
         let n1 = tri_normal([pa, pd, pc]);
