@@ -6,6 +6,7 @@ spot and fandisk, for two completion models (default: the shipped MU-GAN and SU-
     python scripts/learn_diagnosis.py merge       # P1's output vs the paper's merge of the scales, N = 2048
     python scripts/learn_diagnosis.py split       # one 128-point part, the united parts, one pass
     python scripts/learn_diagnosis.py precision   # off-surface error and coverage of the united output
+    python scripts/learn_diagnosis.py keep        # ways of returning the completion (docs/LEARNED.md, "What the completion returns")
 
 Run from the repository root with the learn extra installed; one torch thread.
 """
@@ -21,7 +22,8 @@ import torch
 import holefill_rs as hf
 from holefill_rs import _core
 from holefill_rs.bench.learn import chamfer
-from holefill_rs.learn.complete import complete_patch
+from holefill_rs.learn import complete as complete_module
+from holefill_rs.learn.complete import complete_in_parts, complete_patch, upsample_locally
 from holefill_rs.learn.data import hole_mask, make_patch_set, normalise, patches_of_surface, sample_surface, training_batch
 from holefill_rs.learn.train import chamfer_distance, load_model
 
@@ -29,16 +31,17 @@ LEARN = Path(hf.__file__).with_name("learn")
 HELD_OUT = ("spot", "fandisk")
 
 
-def held_out_surfaces(models: Path):
-    """``(name, vertices, faces)`` of the cleaned held-out models."""
-    for name in HELD_OUT:
+def held_out_surfaces(models: Path, names=HELD_OUT):
+    """``(name, vertices, faces)`` of the cleaned held-out models (or of ``names``)."""
+    for name in names:
         (v, f), _ = hf.clean(hf.load_mesh(models / f"{name}.obj"))
         yield name, v, f
 
 
-def held_out_patches(models: Path, ratios, patches: int, rng):
-    """``(ratio, complete, holed, dense)`` for ``patches`` 2048-point patches per model and ratio."""
-    for _, v, f in held_out_surfaces(models):
+def held_out_patches(models: Path, ratios, patches: int, rng, names=HELD_OUT):
+    """``(ratio, complete, holed, dense)`` for ``patches`` 2048-point patches per model (of
+    ``names``) and ratio."""
+    for _, v, f in held_out_surfaces(models, names):
         dense = sample_surface(v, f, 300_000, rng)
         for ratio in ratios:
             for complete in patches_of_surface(dense, patches, 2048, rng):
@@ -75,6 +78,14 @@ def merged_scales(points: np.ndarray, net, seed: int = 0) -> np.ndarray:
     return np.concatenate(parts)
 
 
+def kept_input(points: np.ndarray, dense: np.ndarray, factor: float) -> np.ndarray:
+    """``points`` and the points of ``dense`` farther than ``factor`` times the input's
+    median spacing from every input point."""
+    spacing = float(np.median(np.linalg.norm(points[_core.k_nearest(points, points, 2)[:, 1]] - points, axis=1)))
+    far = np.linalg.norm(points[_core.k_nearest(points, dense, 1)[:, 0]] - dense, axis=1) > factor * spacing
+    return np.concatenate([points, dense[far]])
+
+
 def one_pass(points: np.ndarray, net) -> np.ndarray:
     """The generator over all of ``points`` at once (no split into training-size parts)."""
     x, centre, scale = normalise(points)
@@ -85,8 +96,10 @@ def one_pass(points: np.ndarray, net) -> np.ndarray:
 def main() -> None:
     """Runs one of the measurements and prints its means."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("what", choices=["scales", "merge", "split", "precision"])
+    parser.add_argument("what", choices=["scales", "merge", "split", "precision", "keep"])
     parser.add_argument("--models", type=Path, default=Path("../shared/data/models"))
+    parser.add_argument("--surfaces", type=lambda text: tuple(text.split(",")), default=HELD_OUT,
+                        help=f"keep: the models to cut patches from (default {','.join(HELD_OUT)})")
     parser.add_argument("--net", nargs=2, action="append", metavar=("NAME", "MODEL.pt"),
                         help="a model to measure (repeatable; default the shipped MU-GAN and SU-GAN)")
     args = parser.parse_args()
@@ -109,6 +122,22 @@ def main() -> None:
                 for name, net in nets.items():
                     for how, out in (("P1", complete_patch(subset, net)), ("merged", merged_scales(subset, net))):
                         add((f"{name} {how}", label, ratio), chamfer((out - c0) / s0, (complete - c0) / s0))
+    elif args.what == "keep":   # 5 patches per model and ratio, the table's three input sizes
+        for ratio, complete, holed, _ in held_out_patches(args.models, (0.03, 0.05, 0.10, 0.15), 5, rng, args.surfaces):
+            _, c0, s0 = normalise(complete)
+            cd = lambda out: chamfer((out - c0) / s0, (complete - c0) / s0)  # noqa: E731
+            subset = holed
+            for label, n in (("N/2", 1024), ("N/4", 512), ("N/8", 256)):
+                subset = subset[rng.choice(len(subset), n, replace=False)]
+                add(("input", label, ratio), cd(subset))
+                for name, net in nets.items():
+                    parts = complete_in_parts(subset, net)
+                    add((f"{name} parts (the old completion)", label, ratio), cd(parts))
+                    add((f"{name} input kept + parts where sparse", label, ratio), cd(kept_input(subset, parts, 1.0)))
+                    add((f"{name} local upsampling", label, ratio), cd(upsample_locally(subset, net)))
+                    for factor in (0.25, 0.5, 1.0):
+                        complete_module.HOLE_SPACING = factor
+                        add((f"{name} complete_patch, hole spacing {factor}", label, ratio), cd(complete_patch(subset, net)))
     elif args.what == "split":   # 3 patches per model at 5 and 15 %
         for ratio, complete, holed, _ in held_out_patches(args.models, (0.05, 0.15), 3, rng):
             _, c0, s0 = normalise(complete)

@@ -54,9 +54,14 @@ def test_generator_output_shapes_for_every_input_size():
             assert model.generator(torch.randn(2, n, 3)).shape == (2, 2 * n, 3)
         assert model.discriminator(torch.randn(3, 100, 3)).shape == (3,)
     rng = np.random.default_rng(0)
-    for n in (16, 37, 64, 65, 200, 1024):
-        out = learn.complete_patch(sphere_cap(n, 0.5, rng), model)
-        assert out.shape == (2 * n, 3) and np.isfinite(out).all()
+    for n in (16, 37, 64, 65, 200, 1024):   # the tiny model's training input is 64 points
+        pts = sphere_cap(n, 0.5, rng)
+        local, parts, out = (f(pts, model) for f in (learn.upsample_locally, learn.complete_in_parts, learn.complete_patch))
+        assert local.shape == parts.shape == (2 * n, 3) and np.isfinite(out).all()
+        # the local upsampling first, then only points of the whole-patch completion
+        assert np.array_equal(out[: 2 * n], local)
+        assert len(out) == 2 * n if n <= model.input_points else 2 * n <= len(out) <= 4 * n
+        assert all(any(np.array_equal(p, q) for q in parts) for p in out[2 * n:])
 
 
 def test_discriminator_confidence_is_in_unit_interval():
@@ -93,8 +98,10 @@ def test_reconstruction_loss_spacing_weighting_weighs_the_scales_alike():
     assert max(weighted) / min(weighted) < 1.3, weighted
     outputs, truths = [o for o, _ in pairs], [g for _, g in pairs]
     assert float(reconstruction_loss(outputs, truths)) == pytest.approx(sum(raw), rel=1e-5)   # the paper's sum
+    finest_up = float(reconstruction_loss(outputs, truths, "finest"))   # weights 1, 1/4, 1/16
+    assert finest_up == pytest.approx(raw[0] + raw[1] / 4 + raw[2] / 16, rel=1e-5)
     o, g = pairs[0]
-    for weighting in ("sum", "spacing"):   # SU-GAN: its plain Chamfer distance either way
+    for weighting in ("sum", "spacing", "finest"):   # SU-GAN: its plain Chamfer distance either way
         assert float(reconstruction_loss([o], [g], weighting)) == pytest.approx(raw[0])
     with pytest.raises(MeshError, match="scale weighting"):
         reconstruction_loss([o], [g], "magic")
@@ -131,6 +138,20 @@ def test_checkpoint_round_trips(tmp_path, tiny_patches):
     (tmp_path / "bad.pt").write_bytes(b"not a model")
     with pytest.raises(MeshError, match="bad.pt"):
         learn.load_model(tmp_path / "bad.pt")
+
+
+def test_training_can_start_from_a_checkpoint(tmp_path, tiny_patches):
+    """MU-GAN fine-tuned from SU-GAN's weights: the new model starts with the checkpoint's
+    weights; a checkpoint of another patch size is refused."""
+    source = tiny_model(seed=1)
+    Trainer(source, tiny_patches).step()
+    source.save(tmp_path / "su.pt")
+    model = learn.start_from(tiny_model(seed=2), tmp_path / "su.pt")
+    for net, other in ((model.generator, source.generator), (model.discriminator, source.discriminator)):
+        mine, theirs = net.state_dict(), other.state_dict()
+        assert all(torch.equal(mine[k], theirs[k]) for k in theirs)
+    with pytest.raises(MeshError, match="su.pt"):
+        learn.start_from(tiny_model(patch_points=256), tmp_path / "su.pt")
 
 
 def test_shipped_model_completes_a_sphere_patch_with_a_hole():

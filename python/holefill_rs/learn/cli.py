@@ -64,9 +64,12 @@ def add_commands(sub, common: argparse.ArgumentParser) -> None:
     t.add_argument("--lr", type=float, default=1e-3, help="initial learning rate (default 1e-3)")
     t.add_argument("--lr-halving-every", type=int, default=500, metavar="I")
     t.add_argument("--scales", type=int, choices=[1, 3], default=3, help="3: MU-GAN (default); 1: SU-GAN (P1 only)")
-    t.add_argument("--scale-weighting", choices=["sum", "spacing"], default="sum",
-                   help="the reconstruction loss over the scales: the paper's plain sum (default) or each "
-                        "scale's Chamfer distance normalised by its squared point spacing")
+    t.add_argument("--scale-weighting", choices=["sum", "spacing", "finest"], default="sum",
+                   help="the reconstruction loss over the scales: the paper's plain sum (default), each "
+                        "scale's Chamfer distance normalised by its squared point spacing, or 'finest': "
+                        "that normalisation squared (the finest scale weighted up)")
+    t.add_argument("--init", metavar="MODEL.pt", default="",
+                   help="start from this model's weights (same network and --points), e.g. MU-GAN from SU-GAN's")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--device", default="auto", help="torch device (default: cuda where torch sees one, else cpu)")
     t.add_argument("--threads", type=int, default=1, help="CPU threads for torch (default 1)")
@@ -133,10 +136,12 @@ def cmd_train(args, console) -> int:
         validation, training = pick(order[:cut]), pick(order[cut:])
     data_minutes = (time.perf_counter() - start) / 60
     config = learn.TrainConfig(patch_points=args.points, scales=args.scales, scale_weighting=args.scale_weighting,
-                               batch_size=args.batch_size,
+                               init=args.init, batch_size=args.batch_size,
                                iterations=args.iterations, learning_rate=args.lr,
                                lr_halving_every=args.lr_halving_every, seed=args.seed)
     model = learn.new_model(learn.NetworkConfig(), config)
+    if args.init:
+        learn.start_from(model, args.init)
     model.record["data"] = {"folder": str(args.data), "models": [p.stem for p in files], "generated": args.generated,
                             "patches": len(training.complete), "validation_patches": len(validation.complete),
                             "minutes_making_patches": data_minutes, "device": device, "threads": args.threads}

@@ -53,15 +53,27 @@ def check_points(points, what: str = "points") -> np.ndarray:
     return np.ascontiguousarray(pts)
 
 
-@torch.no_grad()
-def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
-    """The completed patch ``(r n, 3)`` (r = 2) of a patch ``points`` ``(n, 3)`` with a hole.
+#: neighbourhoods of :func:`upsample_locally` per part the input needs (each input point lies in several)
+NEIGHBOURHOOD_COVER = 3.0
+#: a point of the whole-patch completion is added to the local upsampling where it is farther
+#: than this many times the upsampling's point spacing from every one of its points
+#: (chosen on patches of models that are neither trained on nor in the benchmark, docs/LEARNED.md)
+HOLE_SPACING = 0.5
 
-    The patch is normalised to the unit sphere (and the result moved back). An input larger
-    than the model's training input is split at random into nearly equal parts of at most
-    that size - each a sparser sample of the same patch, as in training - and the parts'
-    completions are united, so any size works and the output has ``r`` points per input
-    point. ``seed`` fixes that split."""
+
+def _spacing(points: np.ndarray) -> float:
+    """The median distance of a point to its nearest other point."""
+    return float(np.median(np.linalg.norm(points[_core.k_nearest(points, points, 2)[:, 1]] - points, axis=1)))
+
+
+@torch.no_grad()
+def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
+    """The whole patch completed ``(r n, 3)`` (r = 2): ``points`` ``(n, 3)`` normalised to the
+    unit sphere (the result moved back) and, where larger than the model's training input,
+    split at random into nearly equal parts of at most that size - each a sparser sample of
+    the same patch, as in training - whose completions are united. This fills the hole (the
+    model sees it within its patch as in training), but a part's new points are only as
+    precise as the part's sparse spacing. ``seed`` fixes the split."""
     pts = check_points(points)
     model = model or default_model()
     normalised, centre, scale = normalise(pts)
@@ -80,6 +92,59 @@ def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.n
     keep = keep.reshape(size, parts).T                                  # which slots are real inputs
     dense = out.reshape(parts, size, r, 3)[keep].reshape(-1, 3)
     return dense * scale + centre
+
+
+@torch.no_grad()
+def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
+    """``points`` ``(n, 3)`` upsampled ``(r n, 3)`` neighbourhood by neighbourhood, at the
+    point density the model was trained on (as PU-Net/PU-GAN apply a patch-trained network
+    to a large cloud): seeds by farthest-point sampling, each seed's ``model.input_points``
+    nearest points normalised to the unit sphere on their own; each input point takes its
+    ``r`` new points from the neighbourhood of the nearest seed that holds it. Precise where
+    the input is dense; a hole wider than a neighbourhood stays open (the parts of
+    :func:`complete_in_parts` fill it)."""
+    pts = check_points(points)
+    model = model or default_model()
+    n, size = len(pts), min(model.input_points, len(pts))
+    seeds = _core.farthest_point_sampling(pts, min(math.ceil(NEIGHBOURHOOD_COVER * n / size), n), 0)
+    held = np.zeros(n, dtype=bool)
+    held[_core.k_nearest(pts, pts[seeds], size).ravel()] = True
+    seeds = np.concatenate([seeds, np.flatnonzero(~held)])   # a point in no neighbourhood seeds its own
+    groups = _core.k_nearest(pts, pts[seeds], size)                      # (m, size)
+    local = pts[groups]
+    centres = local.mean(1, keepdims=True)
+    scales = np.linalg.norm(local - centres, axis=2).max(1)[:, None, None]
+    if not (scales > 0).all():
+        raise MeshError("the points are all at one position")
+    model.generator.eval()
+    out = model.generator(torch.from_numpy(((local - centres) / scales).astype(np.float32))).numpy()
+    r = model.network.ratio
+    out = out.astype(np.float64).reshape(len(groups), size, r, 3) * scales[..., None] + centres[..., None, :]
+    slot = np.full((len(groups), n), -1)
+    slot[np.arange(len(groups))[:, None], groups] = np.arange(size)
+    distance = np.linalg.norm(pts[None] - pts[seeds][:, None], axis=2)
+    distance[slot < 0] = np.inf
+    best = distance.argmin(0)
+    return out[best, slot[best, np.arange(n)]].reshape(-1, 3)
+
+
+def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
+    """The completed patch of a patch ``points`` ``(n, 3)`` with a hole: the input upsampled
+    neighbourhood by neighbourhood (:func:`upsample_locally`, ``r n`` points, r = 2), then
+    the points of the whole patch's completion (:func:`complete_in_parts`) that fall where
+    that upsampling is sparse - farther than :data:`HOLE_SPACING` times its spacing from
+    every one of its points, i.e. in the hole. Any input size works; an input no larger
+    than the model's training input gives exactly ``r n`` points (both are one pass then),
+    a larger one ``r n`` and the hole's points. ``seed`` fixes the random split of
+    :func:`complete_in_parts`."""
+    pts = check_points(points)
+    model = model or default_model()
+    dense = upsample_locally(pts, model)
+    if len(pts) <= model.input_points:
+        return dense
+    whole = complete_in_parts(pts, model, seed)
+    far = np.linalg.norm(dense[_core.k_nearest(dense, whole, 1)[:, 0]] - whole, axis=1) > HOLE_SPACING * _spacing(dense)
+    return np.concatenate([dense, whole[far]])
 
 
 @dataclass
@@ -176,7 +241,7 @@ def fill_point_cloud(points, model: Optional[Model] = None, patch_points: int = 
     model = model or default_model()
     if patch_points < 2 * MIN_POINTS:
         raise MeshError(f"patch_points must be at least {2 * MIN_POINTS}, got {patch_points}")
-    spacing = float(np.median(np.linalg.norm(pts[_core.k_nearest(pts, pts, 2)[:, 1]] - pts, axis=1)))
+    spacing = _spacing(pts)
     report = PointFillReport(len(pts), len(pts), spacing)
     rng = np.random.default_rng(seed)
     added = []

@@ -31,9 +31,12 @@ def chamfer_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return d.min(2).values.mean(1) + d.min(1).values.mean(1)
 
 
-#: how :func:`reconstruction_loss` weighs the scales: ``sum`` (the paper's plain sum) or
-#: ``spacing`` (each scale normalised by its squared point spacing)
-SCALE_WEIGHTINGS = ("sum", "spacing")
+#: how :func:`reconstruction_loss` weighs the scales: ``sum`` (the paper's plain sum),
+#: ``spacing`` (each scale normalised by its squared point spacing) or ``finest`` (the
+#: finest scale weighted up: the spacing weight squared)
+SCALE_WEIGHTINGS = ("sum", "spacing", "finest")
+#: per weighting, the exponent of ``len(truth) / len(finest truth)`` that multiplies a scale's Chamfer distance
+_WEIGHT_EXPONENT = {"sum": 0, "spacing": 1, "finest": 2}
 
 
 def reconstruction_loss(outputs, truths, weighting: str = "sum") -> torch.Tensor:
@@ -43,12 +46,14 @@ def reconstruction_loss(outputs, truths, weighting: str = "sum") -> torch.Tensor
     len(finest truth)``: on a surface the squared spacing of ``m`` points grows as ``1 / m``,
     so in the plain sum the sparser scales' distances (about 2 and 4 times the finest's for
     N/2 and N/4 points) dominate and the finest scale - the one a completion returns - gets
-    the least of the training. With one scale (SU-GAN) both are its plain Chamfer distance."""
+    the least of the training. ``weighting="finest"`` squares that multiplier (1, 1/4, 1/16),
+    so the finest scale has the largest say and the coarser ones a diminishing one. With one
+    scale (SU-GAN) all are its plain Chamfer distance."""
     if weighting not in SCALE_WEIGHTINGS:
         raise MeshError(f"unknown scale weighting '{weighting}' (one of {', '.join(SCALE_WEIGHTINGS)})")
     finest = truths[0].shape[1]
-    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest if weighting == "spacing" else 1.0)
-               for o, g in zip(outputs, truths))
+    exponent = _WEIGHT_EXPONENT[weighting]
+    return sum(chamfer_distance(o, g).mean() * (g.shape[1] / finest) ** exponent for o, g in zip(outputs, truths))
 
 
 @dataclass
@@ -58,6 +63,7 @@ class TrainConfig:
     patch_points: int = 512       # N of the training patches (inputs N/2, N/4, N/8)
     scales: int = 3               # 3: MU-GAN; 1: SU-GAN (P1 only)
     scale_weighting: str = "sum"  # how the scales' Chamfer distances are summed (SCALE_WEIGHTINGS)
+    init: str = ""                # a checkpoint whose weights the run starts from ("": fresh weights)
     batch_size: int = 16
     iterations: int = 3000
     learning_rate: float = 1e-4
@@ -104,6 +110,18 @@ def new_model(network: NetworkConfig = NetworkConfig(), train: TrainConfig = Tra
     """Fresh networks, initialised from ``train.seed``."""
     torch.manual_seed(train.seed)
     return Model(Generator(network), Discriminator(network), network, train)
+
+
+def start_from(model: Model, path) -> Model:
+    """``model`` with the generator and discriminator weights of the checkpoint ``path``
+    (fine-tuning: e.g. MU-GAN's three scales trained on from SU-GAN's weights); its network
+    must be the same and its patches of the same size, else :class:`MeshError`."""
+    source = load_model(path)
+    if source.network != model.network or source.train.patch_points != model.train.patch_points:
+        raise MeshError(f"cannot start from '{path}': its network or patch size differs from this run's")
+    model.generator.load_state_dict(source.generator.state_dict())
+    model.discriminator.load_state_dict(source.discriminator.state_dict())
+    return model
 
 
 def load_model(path) -> Model:
