@@ -6,7 +6,8 @@ of 3, 5, 10 or 15 % of its points; the inputs are random subsets of the holed pa
 N/2, N/4 and N/8 points. Every method's completed patch is compared with the complete
 patch by the Chamfer distance (CD: mean squared nearest-neighbour distance both ways,
 summed) and the exact earth mover's distance (EMD: mean distance of the optimal transport
-plan between uniform weights, POT's network simplex), in the units of the complete patch
+plan between uniform weights, POT's network simplex; sets of different sizes are compared as
+distributions), in the units of the complete patch
 scaled into the unit sphere. Rows: the input as it is; screened Poisson reconstruction
 (pymeshlab) of the input, sampled; holefill's mesh fill of the same hole cut from the mesh,
 sampled; SU-GAN (trained on P1 only); MU-GAN (the shipped model).
@@ -209,7 +210,11 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
         f"the holed patch; {patches} patch(es) per model and ratio. CD x 10^3 (mean squared "
         "nearest-neighbour distance both ways, summed) and EMD x 10^2 (exact, POT) against the complete patch, "
         "in the units of the complete patch scaled into the unit sphere; means over the patches. Lowest per "
-        "column in bold. Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
+        "column in bold. The EMD is the optimal transport between uniform weights on the two sets, so sets of "
+        "different sizes (the input as is; a completion, 2x the input plus its hole's points) are compared as "
+        "distributions, no point is dropped or repeated. SU-GAN and MU-GAN return `complete_patch`: the input "
+        "upsampled neighbourhood by neighbourhood, with the whole patch's completion where that is sparse. "
+        "Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
         "",
         "| method | input | " + " | ".join(f"CD {m:.0%} | EMD {m:.0%}" for m in MISSING) + " |",
         "|---|---|" + "---:|---:|" * len(MISSING),
