@@ -78,13 +78,19 @@ bench-rust:
 
 bench-all: bench bench-rust
 
-## train: retrain the shipped completion models from ../shared/data/models (MU-GAN, then the SU-GAN
-## ablation of the benchmark; about 25 + 15 minutes on 2 busy cores; recipe in docs/LEARNED.md)
+## train: retrain the shipped completion models from ../shared/data/models (recipe in docs/LEARNED.md):
+## SU-GAN's 1500 iterations on P1, then from its weights 600 iterations each of MU-GAN (three
+## scales, the finest weighted up) and of SU-GAN (P1), the benchmark's fair ablation; about
+## 18 + 15 + 8 minutes on 2 busy cores
+LEARN_TUNE := --lr 2.5e-4 --lr-halving-every 300 --iterations 600 --init target/learn/sugan-base.pt
 train: $(BUILD_STAMP)
-	$(VENV)/bin/holefill learn train --data ../shared/data/models --out python/holefill_rs/learn/mugan.pt \
-		--curve docs/learn_curve_mugan.csv
-	$(VENV)/bin/holefill learn train --data ../shared/data/models --scales 1 --out python/holefill_rs/learn/sugan.pt \
+	mkdir -p target/learn
+	$(VENV)/bin/holefill learn train --data ../shared/data/models --scales 1 --out target/learn/sugan-base.pt \
 		--curve docs/learn_curve_sugan.csv
+	$(VENV)/bin/holefill learn train --data ../shared/data/models $(LEARN_TUNE) --scales 3 --scale-weighting finest \
+		--out python/holefill_rs/learn/mugan.pt --curve docs/learn_curve_mugan_finetune.csv
+	$(VENV)/bin/holefill learn train --data ../shared/data/models $(LEARN_TUNE) --scales 1 \
+		--out python/holefill_rs/learn/sugan.pt --curve docs/learn_curve_sugan_finetune.csv
 
 ## fuzz: fuzzing of the four readers and of fill/clean/repair on arbitrary arrays, FUZZ_SECONDS
 ## per target. Coverage-guided (the libFuzzer targets of fuzz/, cargo-fuzz) when `cargo +nightly`
