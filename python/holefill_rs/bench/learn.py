@@ -160,7 +160,8 @@ def run(models_dir: Path, patches: int = 5, seed: int = 0, log: Callable[[str], 
 
 def inference_ms(repeats: int = 20) -> Dict[str, float]:
     """Median wall and CPU time (ms) of :func:`complete_patch` on one patch of N/2 = 1024
-    input points (P1 of a 2048-point patch) and on 2048 input points, with the shipped
+    input points (P1 of a 2048-point patch) and on 2048 input points - random points of a
+    spherical cap with a hole, a surface patch as the completion expects - with the shipped
     model on one thread (on a busy machine the wall time is mostly waiting for a core)."""
     import torch
 
@@ -171,7 +172,9 @@ def inference_ms(repeats: int = 20) -> Dict[str, float]:
     times = {}
     torch.set_num_threads(1)  # on the shared 2-core machine more threads are slower
     for n in (N // 2, N):
-        pts = rng.standard_normal((n, 3))
+        z = rng.uniform(np.cos(0.6), np.cos(0.15), n)   # a cap of 0.6 rad with a hole of 0.15 rad
+        phi = rng.uniform(0, 2 * np.pi, n)
+        pts = np.c_[np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z]
         complete_patch(pts, model)
         runs, cpu = [], []
         for _ in range(repeats):

@@ -109,7 +109,11 @@ def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
     seeds = _core.farthest_point_sampling(pts, min(math.ceil(NEIGHBOURHOOD_COVER * n / size), n), 0)
     held = np.zeros(n, dtype=bool)
     held[_core.k_nearest(pts, pts[seeds], size).ravel()] = True
-    seeds = np.concatenate([seeds, np.flatnonzero(~held)])   # a point in no neighbourhood seeds its own
+    while not held.all():   # points in no neighbourhood (not seen on surface patches): seeds among them
+        left = np.flatnonzero(~held)
+        extra = left[_core.farthest_point_sampling(np.ascontiguousarray(pts[left]), math.ceil(len(left) / size), 0)]
+        held[_core.k_nearest(pts, pts[extra], size).ravel()] = True
+        seeds = np.concatenate([seeds, extra])
     groups = _core.k_nearest(pts, pts[seeds], size)                      # (m, size)
     local = pts[groups]
     centres = local.mean(1, keepdims=True)
