@@ -57,8 +57,7 @@ def check_points(points, what: str = "points") -> np.ndarray:
 NEIGHBOURHOOD_COVER = 3.0
 #: a point of the whole-patch completion is added to the local upsampling where it is farther
 #: than this many times the upsampling's point spacing from every one of its points
-#: (0.5 measured better than 1.0 on the benchmark's models, 0.25 better still on two other
-#: unseen models; the benchmark's table is measured with 0.5, see docs/LEARNED.md)
+#: (in CD 0.5 measured better than 1.0; 0.25 lowers CD further but raises EMD, docs/LEARNED.md)
 HOLE_SPACING = 0.5
 
 
