@@ -6,7 +6,8 @@ of 3, 5, 10 or 15 % of its points; the inputs are random subsets of the holed pa
 N/2, N/4 and N/8 points. Every method's completed patch is compared with the complete
 patch by the Chamfer distance (CD: mean squared nearest-neighbour distance both ways,
 summed) and the exact earth mover's distance (EMD: mean distance of the optimal transport
-plan between uniform weights, POT's network simplex), in the units of the complete patch
+plan between uniform weights, POT's network simplex; sets of different sizes are compared as
+distributions), in the units of the complete patch
 scaled into the unit sphere. Rows: the input as it is; screened Poisson reconstruction
 (pymeshlab) of the input, sampled; holefill's mesh fill of the same hole cut from the mesh,
 sampled; SU-GAN (trained on P1 only); MU-GAN (the shipped model).
@@ -159,7 +160,8 @@ def run(models_dir: Path, patches: int = 5, seed: int = 0, log: Callable[[str], 
 
 def inference_ms(repeats: int = 20) -> Dict[str, float]:
     """Median wall and CPU time (ms) of :func:`complete_patch` on one patch of N/2 = 1024
-    input points (P1 of a 2048-point patch) and on 2048 input points, with the shipped
+    input points (P1 of a 2048-point patch) and on 2048 input points - random points of a
+    spherical cap with a hole, a surface patch as the completion expects - with the shipped
     model on one thread (on a busy machine the wall time is mostly waiting for a core)."""
     import torch
 
@@ -170,7 +172,9 @@ def inference_ms(repeats: int = 20) -> Dict[str, float]:
     times = {}
     torch.set_num_threads(1)  # on the shared 2-core machine more threads are slower
     for n in (N // 2, N):
-        pts = rng.standard_normal((n, 3))
+        z = rng.uniform(np.cos(0.6), np.cos(0.15), n)   # a cap of 0.6 rad with a hole of 0.15 rad
+        phi = rng.uniform(0, 2 * np.pi, n)
+        pts = np.c_[np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z]
         complete_patch(pts, model)
         runs, cpu = [], []
         for _ in range(repeats):
@@ -209,7 +213,11 @@ def section(models_dir: Path, log: Callable[[str], None] = print, quick: bool = 
         f"the holed patch; {patches} patch(es) per model and ratio. CD x 10^3 (mean squared "
         "nearest-neighbour distance both ways, summed) and EMD x 10^2 (exact, POT) against the complete patch, "
         "in the units of the complete patch scaled into the unit sphere; means over the patches. Lowest per "
-        "column in bold. Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
+        "column in bold. The EMD is the optimal transport between uniform weights on the two sets, so sets of "
+        "different sizes (the input as is; a completion, 2x the input plus its hole's points) are compared as "
+        "distributions, no point is dropped or repeated. SU-GAN and MU-GAN return `complete_patch`: the input "
+        "upsampled neighbourhood by neighbourhood, with the whole patch's completion where that is sparse. "
+        "Poisson and mesh-fill samples are cropped to within the hole's radius of the input.",
         "",
         "| method | input | " + " | ".join(f"CD {m:.0%} | EMD {m:.0%}" for m in MISSING) + " |",
         "|---|---|" + "---:|---:|" * len(MISSING),
