@@ -11,8 +11,8 @@ use crate::mesh::Mesh;
 /// Whether two vertices of `positions` have the same position (what welding with
 /// tolerance 0 merges). The vertices are sorted by a hash of their position and only
 /// those of equal hash compared: a sort of small pairs, several times quicker on millions
-/// of vertices than the hash map of [`weld_identical`](super::weld::weld_identical), which also finds the first vertex
-/// of each position.
+/// of vertices than the hash map of [`weld_identical`](super::weld::weld_identical),
+/// which also finds the first vertex of each position.
 pub(crate) fn shares_positions(positions: &[[f64; 3]]) -> bool {
     // adding 0.0 turns -0.0 into 0.0, as welding does
     let key = |v: u32| positions[v as usize].map(|c| (c + 0.0).to_bits());

@@ -113,9 +113,9 @@ impl CleanOptions {
     }
 }
 
-/// What [`clean`] did; every count is of elements changed, removed or added, except
-/// `illegal_edges`, `non_orientable_edges`, `components` and `manifold_components`, which
-/// count what was found.
+/// What [`clean`](super::clean) did; every count is of elements changed, removed or
+/// added, except `illegal_edges`, `non_orientable_edges`, `components` and
+/// `manifold_components`, which count what was found.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct CleanReport {
     /// Vertices of the input.
