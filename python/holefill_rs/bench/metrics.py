@@ -49,9 +49,21 @@ def weld(vertices, faces) -> Tuple[np.ndarray, np.ndarray]:
     v, f = as_arrays(vertices, faces)
     if len(v) == 0:
         return v, f
-    unique, inverse = np.unique(v, axis=0, return_inverse=True)
-    f = inverse.reshape(-1)[f]
-    return compact(unique, f)
+    group, first = _position_groups(v)
+    return compact(v[first], group[f])
+
+
+def _position_groups(v: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """The groups of vertices at identical positions, as ``np.unique(v, axis=0)`` orders them:
+    the group of each vertex and the first vertex of each group. A lexicographic sort of the
+    rows cut where a row differs from the one before, several times quicker on large meshes."""
+    order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
+    ordered = v[order]
+    starts = np.ones(len(v), dtype=bool)
+    starts[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    group = np.empty(len(v), dtype=np.int64)
+    group[order] = np.cumsum(starts) - 1
+    return group, order[starts]
 
 
 def compact(vertices, faces) -> Tuple[np.ndarray, np.ndarray]:
@@ -68,7 +80,10 @@ def _undirected_edges(faces: np.ndarray):
     undirected edge id, with the unique undirected edges."""
     he = np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1).reshape(-1, 2)
     lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
-    keys, inverse, counts = np.unique(np.stack([lo, hi], axis=1), axis=0, return_inverse=True, return_counts=True)
+    # one integer per edge (a 1-D unique is an order of magnitude quicker than one over rows)
+    n = int(hi.max()) + 1 if len(hi) else 1
+    codes, inverse, counts = np.unique(lo * n + hi, return_inverse=True, return_counts=True)
+    keys = np.stack([codes // n, codes % n], axis=1)
     return he, inverse.reshape(-1), keys, counts
 
 
@@ -418,6 +433,12 @@ def match_faces(in_vertices, in_faces, out_vertices, out_faces, tol: Optional[fl
     faces missing from the output (removed, moved or re-triangulated), and the number of
     input faces present with the opposite winding (counted in ``lost`` too).
     """
+    return _match_faces(in_vertices, in_faces, out_vertices, out_faces, tol)[:3]
+
+
+def _match_faces(in_vertices, in_faces, out_vertices, out_faces, tol: Optional[float] = None):
+    """:func:`match_faces`, and whether the output's unchanged faces are exactly the input's
+    faces, each once, at bit-identical positions (so they intersect as the input does)."""
     from scipy.spatial import cKDTree
 
     vi, fi = as_arrays(in_vertices, in_faces)
@@ -426,10 +447,10 @@ def match_faces(in_vertices, in_faces, out_vertices, out_faces, tol: Optional[fl
         scale = max(float(np.linalg.norm(vi.max(axis=0) - vi.min(axis=0))), float(np.abs(vi).max()), 1e-300)
         tol = 1e-6 * scale
     if len(vo) == 0 or len(fo) == 0:
-        return np.zeros(len(fo), dtype=bool), len(fi), 0
+        return np.zeros(len(fo), dtype=bool), len(fi), 0, False
     # input vertices at identical positions (split pinch vertices) count as one
-    _, first, canon = np.unique(vi, axis=0, return_index=True, return_inverse=True)
-    canon = first[canon.reshape(-1)]
+    group, first = _position_groups(vi)
+    canon = first[group]
     fi = canon[fi]
     dist, idx = cKDTree(vi).query(vo, k=1)
     ids = np.where(dist <= tol, canon[idx], -1)
@@ -454,7 +475,9 @@ def match_faces(in_vertices, in_faces, out_vertices, out_faces, tol: Optional[fl
     rev_keys = np.full(len(fo), -1, dtype=np.int64)
     rev_keys[complete] = key(canonical(mapped[complete][:, ::-1]))
     flipped = int(np.sum(~present & np.isin(in_keys, rev_keys[complete])))
-    return ~is_old, int(np.sum(~present)), flipped
+    lost = int(np.sum(~present))
+    exact = lost == 0 and int(is_old.sum()) == len(fi) and bool(np.all(dist[fo[is_old]] == 0))
+    return ~is_old, lost, flipped, exact
 
 
 def evaluate_fill(
@@ -496,7 +519,7 @@ def evaluate_fill(
     vo, fo = as_arrays(out_vertices, out_faces)
     diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
     res: Dict[str, object] = dict(diagonal=diag, output_vertices=len(vo), output_faces=len(fo))
-    new_mask, lost, flipped = match_faces(v, kept, vo, fo)
+    new_mask, lost, flipped, exact = _match_faces(v, kept, vo, fo)
     patch = fo[new_mask]
     res.update(new_faces=int(len(patch)), faces_lost=lost, faces_flipped=flipped)
     topo = topology(vo, fo) if len(fo) else dict(boundary_edges=-1, boundary_loops=-1, nonmanifold_edges=0,
@@ -517,10 +540,15 @@ def evaluate_fill(
                inconsistent_edges_input=tin["inconsistent_edges"], components_input=tin["components"])
     if check_intersections:
         si = self_intersections(vo, fo)
-        old_si = self_intersections(vo, fo[~new_mask]) if new_mask.any() else si
+        si_input = self_intersections(v, kept) if input_self_intersections is None else input_self_intersections
+        if not new_mask.any():
+            old_si = si
+        elif exact:  # the unchanged faces are the input's, where they were
+            old_si = si_input
+        else:
+            old_si = self_intersections(vo, fo[~new_mask])
         res["self_intersections"] = si
-        res["self_intersections_input"] = (self_intersections(v, kept) if input_self_intersections is None
-                                           else input_self_intersections)
+        res["self_intersections_input"] = si_input
         res["self_intersections_created"] = None if si is None or old_si is None else si - old_si
     finite = bool(np.all(np.isfinite(vo))) if len(vo) else True
     res["finite"] = finite
