@@ -63,10 +63,11 @@ $(BENCH_STAMP): pyproject.toml | $(DEPS_STAMP)
 	touch $@
 
 ## bench: the side-by-side comparison with the peers (regenerates docs/BENCHMARKS.md and its
-## plots; the widened profile takes well over the earlier 20 minutes on 2 cores and has not been
-## timed yet); `make bench-all` adds the criterion benchmarks
+## plots). Estimated on an idle 2-core machine: about 90 minutes the first time, about 55 once
+## target/bench-cache/peers.json holds the peers' cut-hole rows (holefill's are always measured);
+## `make bench-all` adds the criterion benchmarks
 bench: $(BUILD_STAMP) $(BENCH_STAMP)
-	$(VENV)/bin/holefill bench --out docs --command-label "make bench"
+	$(VENV)/bin/holefill bench --out docs --peer-cache target/bench-cache/peers.json --command-label "make bench"
 
 ## bench-quick: the comparison's small profile (about 3 minutes), into docs/BENCHMARKS.md too
 bench-quick: $(BUILD_STAMP) $(BENCH_STAMP)

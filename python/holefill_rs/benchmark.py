@@ -26,8 +26,9 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
 from . import evaluate
-from .bench.accuracy import breakage, failed, run_accuracy
+from .bench.accuracy import MetricPool, breakage, failed, run_accuracy
 from .bench.batch import append_to_report
+from .bench.cache import PeerCache
 from .bench.cases import Case, cut_case, make_cases
 from .bench.io_speed import run_section as run_io_section
 from .bench.meshes import (
@@ -99,10 +100,15 @@ def run(
     scaling: Optional[bool] = None,
     report_name: str = "BENCHMARKS.md",
     command: Optional[str] = None,
+    peer_cache: Optional[str] = None,
+    jobs: Optional[int] = None,
     log=None,
 ) -> Path:
     """Runs the benchmark and writes ``out_dir/report_name`` (plus PNG plots and a JSON of
-    every measurement); returns the report's path."""
+    every measurement); returns the report's path. With ``peer_cache`` (a JSON file, made
+    where missing) the peers' rows of the cut-hole cases are reused from it and the new ones
+    added (:mod:`holefill_rs.bench.cache`). ``jobs`` background processes (default: one per
+    core; 0: none) cut the holes and measure the fills (:class:`~holefill_rs.bench.accuracy.MetricPool`)."""
     started = time.time()
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     base = QUICK if quick else FULL
@@ -154,11 +160,17 @@ def run(
         log(f"  skipped {n}: {why}")
 
     log("cutting holes")
-    cases, notes = make_cases(profile, models, log)
+    pool = MetricPool((os.cpu_count() or 1) if jobs is None else jobs)
+    cases, notes = make_cases(profile, models, log, pool.executor)
     for n in notes:
         log(f"  {n}")
     log(f"running {len(names)} tools on {len(cases)} cases")
-    rows = run_accuracy(cases, names, profile, workers, log)
+    machine = machine_info()
+    cache = PeerCache(Path(peer_cache) if peer_cache else None,
+                      f"{machine['nproc']} cores ({machine['cpu']}), {machine['memory']} RAM")
+    rows = run_accuracy(cases, names, profile, workers, log, cache,
+                        {n: str(tool_info[n].get("info", "?")) for n in names}, pool)
+    cache.save()
     for w in workers.values():
         w.close()
 
@@ -177,7 +189,6 @@ def run(
         log(f"scaling: {', '.join(chosen)}")
         scaling_rows = run_scaling(chosen, profile, log_dir, log)
 
-    
     io_meshes = [(n, *load_model(n, models)) for n in [*profile.closed_models, *profile.open_models]
                  if (models / f"{n}.obj").is_file()]
     if not quick:
@@ -189,12 +200,11 @@ def run(
 
     prefix = "bench_" if report_name == "BENCHMARKS.md" else Path(report_name).stem.lower() + "_"
     plots = write_plots(rows, scaling_rows, names, profile.ratios, out, prefix)
-    machine = machine_info()
     cmd = command or "holefill bench" + (" --quick" if quick else "")
     report = out / report_name
     write_report(report, rows=rows, scaling=scaling_rows, names=names, skipped=skipped, tool_info=tool_info,
                  profile=profile, command=cmd, started=started, notes=notes, plots=plots, machine=machine,
-                 quick=quick, io_section=io_section, scale=scale_row)
+                 quick=quick, io_section=io_section, scale=scale_row, cached=cache.used)
     with report.open("a") as fh:
         fh.write("\n".join(repair_section(profile.open_models, models, log, quick=quick)) + "\n")
         fh.write("\n".join(detail_section(models, log, quick=quick)) + "\n")

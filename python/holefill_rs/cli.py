@@ -356,15 +356,15 @@ def _index_list(text: str) -> List[int]:
     return values
 
 
-def _positive(convert, what: str):
-    """An argparse type: ``convert(text)``, refused unless finite and > 0."""
+def _positive(convert, what: str, allow_zero: bool = False):
+    """An argparse type: ``convert(text)``, refused unless finite and > 0 (or 0 with ``allow_zero``)."""
 
     def parse(text: str):
         try:
             value = convert(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'") from None
-        if not (value > 0 and value != float("inf")):
+        if not ((value > 0 or (allow_zero and value == 0)) and value != float("inf")):
             raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'")
         return value
 
@@ -372,6 +372,7 @@ def _positive(convert, what: str):
 
 
 _positive_int = _positive(int, "a positive integer")
+_non_negative_int = _positive(int, "an integer >= 0", allow_zero=True)
 _positive_float = _positive(float, "a positive number")
 
 
@@ -416,7 +417,7 @@ def cmd_bench(args, console: Console) -> int:
         quick=args.quick, out_dir=args.out, models_dir=args.models_dir, tools=args.tools,
         closed_models=args.closed_models, open_models=args.open_models, ratios=args.ratios, seeds=args.seeds,
         scaling=False if args.no_scaling else None, report_name=args.report_name,
-        command=args.command_label or command, log=(lambda m: None) if args.quiet else console.info,
+        command=args.command_label or command, peer_cache=args.peer_cache, jobs=args.jobs, log=(lambda m: None) if args.quiet else console.info,
     )
     return 0
 
@@ -576,9 +577,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--closed-models", type=_name_list, metavar="A,B,...",
                    help="closed models to cut holes into ('icosphere' is generated)")
     p.add_argument("--open-models", type=_name_list, metavar="A,B,...", help="real open models to fill as they are")
-    p.add_argument("--ratios", type=_ratio_list, metavar="P,Q,...", help="missing-area percentages (default 1,3,5,10,15)")
+    p.add_argument("--ratios", type=_ratio_list, metavar="P,Q,...",
+                   help="missing-area percentages (default 0.5,1,3,5,10,15)")
     p.add_argument("--seeds", type=_positive_int, metavar="N", help="holes per model and ratio")
     p.add_argument("--no-scaling", action="store_true", help="skip the time/memory scaling series")
+    p.add_argument("--peer-cache", metavar="FILE.json",
+                   help="reuse the peers' cut-hole results kept in FILE (made where missing) and add the new ones; "
+                        "holefill's rows are always measured (`make bench` keeps target/bench-cache/peers.json)")
+    p.add_argument("--jobs", type=_non_negative_int, metavar="N",
+                   help="background processes that cut the holes and measure the fills, at the lowest CPU "
+                        "priority beside the timed fills (default: one per core; 0: none)")
     p.add_argument("--command-label", metavar="TEXT", help=argparse.SUPPRESS)
     p.set_defaults(func=cmd_bench)
 

@@ -4,6 +4,8 @@ models as they are.
 
 from __future__ import annotations
 
+import hashlib
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import List, Optional, Tuple
@@ -37,6 +39,16 @@ def case_seed(ratio: float, repeat: int) -> int:
     return 1000 * repeat + int(round(ratio * 100))
 
 
+def case_key(case: Case) -> str:
+    """A case's model, ratio and seed with a digest of its meshes (the holed one and the
+    ground truth), so that a cached result is found again only for the same holes in the
+    same mesh (a variant such as ``-closed`` changes when holefill's own fill does)."""
+    digest = hashlib.sha1()
+    for array in (case.vertices, case.faces, case.removed):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    return f"{case.model}|{case.ratio:g}|{case.seed}|{digest.hexdigest()[:16]}"
+
+
 def cut_case(model: str, v: np.ndarray, f: np.ndarray, ratio: float, seed: int) -> Case:
     """A :class:`Case` of a disc-shaped hole of ``ratio`` of the area cut from the closed
     mesh ``(v, f)`` (:func:`holefill_rs.evaluate.cut_disc_hole` from ``seed``): the holed
@@ -57,9 +69,11 @@ def cut_case(model: str, v: np.ndarray, f: np.ndarray, ratio: float, seed: int) 
     return Case(model, "cut", ratio, info["seed"], gt_v, kf, rem, info)
 
 
-def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], List[str]]:
+def make_cases(profile: Profile, models_dir: Path, log,
+               executor: Optional[Executor] = None) -> Tuple[List[Case], List[str]]:
     """The cases of ``profile`` from the models in ``models_dir``, and notes on what was skipped
-    (a model not found, a disc that could not be cut)."""
+    (a model not found, a disc that could not be cut). The discs are cut in ``executor``'s
+    processes where one is given (the cases and notes come in the same order)."""
     cases, notes = [], []
     for name in profile.closed_models:
         try:
@@ -67,13 +81,17 @@ def make_cases(profile: Profile, models_dir: Path, log) -> Tuple[List[Case], Lis
         except FileNotFoundError as exc:
             notes.append(f"closed model {name} skipped: {exc}")
             continue
-        for ratio in profile.ratios:
-            for s in range(profile.seeds):
-                seed = case_seed(ratio, s)
-                try:
-                    cases.append(cut_case(name, v, f, ratio, seed))
-                except ValueError as exc:
-                    notes.append(f"{name} {pct(ratio)} seed {seed}: no disc cut ({exc})")
+        cuts = [(ratio, case_seed(ratio, s)) for ratio in profile.ratios for s in range(profile.seeds)]
+        if executor is not None:
+            futures = [executor.submit(cut_case, name, v, f, ratio, seed) for ratio, seed in cuts]
+            made = (future.result for future in futures)
+        else:
+            made = (lambda ratio=ratio, seed=seed: cut_case(name, v, f, ratio, seed) for ratio, seed in cuts)
+        for (ratio, seed), make in zip(cuts, made):
+            try:
+                cases.append(make())
+            except ValueError as exc:
+                notes.append(f"{name} {pct(ratio)} seed {seed}: no disc cut ({exc})")
         log(f"  {name}: {len(f)} faces, cases cut")
     for name in profile.open_models:
         try:

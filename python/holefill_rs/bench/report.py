@@ -5,7 +5,6 @@ scaling, computed summary and goals, notes) and the CSV files of every measureme
 from __future__ import annotations
 
 import datetime as _dt
-import math
 import os
 import platform
 import re
@@ -69,6 +68,18 @@ NOTES = (
 )
 
 
+#: The better of these two peers is the accuracy reference of the fidelity goals.
+REFERENCE_PEERS = ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely")
+#: The speed reference on the real scans.
+SPEED_PEER = "MeshLib fillHoleNicely"
+#: The scale goals on the 5,000,000-face mesh: fill seconds, fill peak MiB, end-to-end seconds.
+SCALE_GOALS = (("fill_seconds", "fill", 3.0, "s"), ("fill_peak_mb", "fill peak memory", 1536.0, "MiB"),
+               ("end_to_end_seconds", "`holefill fill` end to end", 6.0, "s"))
+#: Overall medians must be this far below the better peer from :data:`MARGIN_FROM_RATIO` on.
+MARGIN = 0.20
+MARGIN_FROM_RATIO = 0.03
+
+
 def machine_info() -> dict:
     """The machine and the code measured: cores, CPU, memory, Python, system and the git commit
     (with the files of ``src`` and ``python`` changed since it, if any)."""
@@ -93,7 +104,7 @@ def machine_info() -> dict:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 timeout=10, cwd=Path.cwd()).stdout.strip() or "?"
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "src", "python"],
-                               capture_output=True, text=True, timeout=10, cwd=Path.cwd()).stdout.strip()
+                               capture_output=True, text=True, timeout=10, cwd=Path.cwd()).stdout.rstrip()
         if commit != "?" and dirty:
             commit += " plus uncommitted changes to " + ", ".join(sorted({l[3:] for l in dirty.splitlines()}))
     except (OSError, subprocess.SubprocessError):
@@ -102,13 +113,11 @@ def machine_info() -> dict:
                 system=f"{platform.system()} {platform.release()}", commit=commit)
 
 
-
-
 CASE_COLUMNS = ("tool", "model", "kind", "ratio", "seed", "input_boundary_edges", "input_faces", "status",
                 "seconds", "total_seconds", "first_seconds", "chamfer_e3", "emd_e3", "hausdorff_e3", "normal_deviation_deg",
                 "min_angle_p5", "min_angle_p50", "edge_ratio", "new_faces", "closed", "boundary_edges",
                 "faces_lost", "self_intersections_created", "nonmanifold_edges", "nonmanifold_vertices",
-                "breakage", "error")
+                "breakage", "error", "cached_at")
 SCALING_COLUMNS = ("tool", "series", "size", "faces", "boundary_edges", "status", "seconds", "total_seconds",
                    "peak_mb", "new_faces", "closed", "error")
 
@@ -140,9 +149,10 @@ def write_csv(path: Path, rows: List[dict], columns: Sequence[str] = CASE_COLUMN
 def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: List[str], skipped: Dict[str, str],
                  tool_info: Dict[str, dict], profile: Profile, command: str, started: float, notes: List[str],
                  plots: List[str], machine: dict, quick: bool, io_section: Sequence[str] = (),
-                 scale: Optional[dict] = None) -> None:
+                 scale: Optional[dict] = None, cached: Sequence[dict] = ()) -> None:
     """Writes the Markdown report to ``path`` from the accuracy ``rows``, the ``scaling`` rows and
-    the run's context (tools run and skipped, profile, command, machine, plots, sections)."""
+    the run's context (tools run and skipped, profile, command, machine, plots, sections);
+    ``cached`` are the rows that came from the peers' cache."""
     cut = [r for r in rows if r["kind"] == "cut"]
     opened = [r for r in rows if r["kind"] == "open"]
     ratios = list(profile.ratios)
@@ -164,6 +174,16 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         "`fill_holes` call, including its welding and checks). Every tool runs with its default threading "
         "(holefill: rayon on all cores; MeshLib uses TBB in places). Distances are in units of 1e-3 of the model's bounding-box diagonal.")
     add("")
+    add("The outputs are measured (the metrics below) meanwhile, in background processes at the lowest CPU "
+        "priority, which run only on what the timed fills leave idle; the holes are cut by the same processes "
+        "before any fill is timed. `make bench` keeps the peers' cut-hole rows in a cache "
+        "(`target/bench-cache/peers.json`, keyed by the holed mesh, the tool's version and settings and the "
+        "benchmark's code) and measures holefill's rows, the real scans and every section anew; the Cases "
+        "section says how many rows came from the cache and when they were measured. Run time on an idle "
+        "2-core machine, estimated from the CPU time of one case of each model size per tool: about 90 "
+        "minutes the first time (the accuracy cases about 55, of which the -x4 variants about two thirds; "
+        "the scaling series, the 5M-face case and the other sections about 30), about 55 with the cache.")
+    add("")
     # tools
     add("## Tools")
     add("")
@@ -180,7 +200,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     # goals
     add("## Goals of the issues, as measured here")
     add("")
-    for line in _goals(rows, scaling, names, ratios):
+    for line in _goals(rows, scale, names, ratios):
         add(f"- {line}")
     add("")
     summary = _summary(rows, names, ratios)
@@ -204,6 +224,11 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         f"times are the median of {profile.repeats_open} run(s) after {profile.warmups_open} untimed call(s) on "
         f"the same mesh (every tool alike); the first of those, in a worker that has only filled a small "
         f"mesh before, is given apart as the first call.")
+    add(f"- {_cache_line(cut, cached)}")
+    timeouts = [x for x in cut if x["status"] == "not run"]
+    if timeouts:
+        add(f"- Time limit: a call has {profile.timeout_s:g} s; a tool that ran past it on a cut case is not run "
+            f"on that model's later cases ({len(timeouts)} rows marked `not run`, no numbers, counted as failed).")
     for n in notes:
         add(f"- {n}")
     add("")
@@ -222,8 +247,8 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
                 cells.append(f"{fmt(median(vals))} ({len(vals)}/{len(sel)})" if sel else "–")
             add(f"| {name} | " + " | ".join(cells) + " |")
         add("")
-    refs = [n for n in ("holefill", "CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely") if n in names]
-    if cut and "holefill" in refs and len(refs) > 1:
+    refs = [n for n in REFERENCE_PEERS if n in names]
+    if cut and "holefill" in names and refs:
         add("## Median Chamfer per model, ×1e-3 of the diagonal: holefill / the better of CGAL and "
             "fillHoleNicely (bold where holefill's is higher)")
         add("")
@@ -232,10 +257,8 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         for model in n_models:
             cells = []
             for r in ratios:
-                meds = {n: median([chamfer_e3(x) for x in cut if x["tool"] == n and x["model"] == model and x["ratio"] == r
-                                    and x.get("chamfer") is not None and not failed(x)]) for n in refs}
-                peer = min((v for n, v in meds.items() if n != "holefill" and v is not None), default=None)
-                ours = meds["holefill"]
+                ours = _median_chamfer(cut, "holefill", model=model, ratio=r)
+                peer = _better_peer(cut, refs, model=model, ratio=r)
                 lose = ours is not None and peer is not None and ours > peer
                 cell = f"{fmt(ours)} / {fmt(peer)}"
                 cells.append(f"**{cell}**" if lose else cell)
@@ -267,7 +290,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         "forgiven), components removed, non-finite coordinates.")
     add("")
     add("| tool | cut: failed | cut: broke | real: failed | real: broke | self-intersections created "
-        "(cases / pairs) | faces changed or lost (cases / faces) | non-manifold (cases) | crashes / timeouts |")
+        "(cases / pairs) | faces changed or lost (cases / faces) | non-manifold (cases) | crashes / timeouts / not run |")
     add("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in names:
         c = [x for x in cut if x["tool"] == name]
@@ -276,7 +299,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         si = [x for x in allr if (x.get("self_intersections_created") or 0) > 0]
         lost = [x for x in allr if x.get("faces_lost")]
         nm = [x for x in allr if "non-manifold" in breakage(x)]
-        crash = sum(1 for x in allr if x["status"] in ("crash", "timeout"))
+        crash = sum(1 for x in allr if x["status"] in ("crash", "timeout", "not run"))
         add(f"| {name} | {sum(failed(x) for x in c)}/{len(c)} | {sum(bool(breakage(x)) for x in c)}/{len(c)} | "
             f"{sum(failed(x) for x in o)}/{len(o)} | {sum(bool(breakage(x)) for x in o)}/{len(o)} | "
             f"{len(si)} / {sum(x['self_intersections_created'] for x in si)} | "
@@ -364,7 +387,7 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
             "tool's conversion, work and output. A tool whose fill took longer "
             f"than {profile.scaling_cap_s:g} s (or failed) is not run on the larger sizes. Tools: this project "
             f"and the {profile.scaling_peers} fastest peers (median time on the cut holes) that closed at "
-            "least 90 % of them, plus MeshLib fillHoleNicely (the speed reference of issues 3 and 5); "
+            "least 90 % of them, plus MeshLib fillHoleNicely (the speed reference of the real scans); "
             "`holefill unfaired` is the fill alone, without refinement and fairing.")
         add("")
         for series, xkey, label in (("boundary", "boundary_edges", "boundary edges"), ("mesh", "faces", "faces")):
@@ -452,6 +475,17 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
     path.write_text("\n".join(L) + "\n")
 
 
+def _cache_line(cut: List[dict], cached: Sequence[dict]) -> str:
+    """Which peer rows of the cut holes came from the cache, and when and where they were measured."""
+    peer_rows = sum(1 for x in cut if not x["tool"].startswith("holefill"))
+    if not cached:
+        return f"Every row was measured in this run (none of the {peer_rows} peer rows of the cut holes came from a cache)."
+    when = sorted(x["cached_at"] for x in cached)
+    machines = sorted({x["cached_on"] for x in cached})
+    return (f"Peer cache: {len(cached)} of the {peer_rows} peer rows of the cut holes come from earlier runs "
+            f"(measured {when[0]} to {when[-1]} on {'; '.join(machines)}; their times are of that run, the CSV's "
+            "`cached_at` says which); every holefill row, the other peer rows and the real scans were measured "
+            "in this run.")
 
 
 def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> List[str]:
@@ -480,7 +514,7 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
                              + (f", best {best_n} {fmt(best_v)}" if best_n != "holefill" else " (best)"))
         out.append("Accuracy (median Chamfer, ×1e-3 diagonal; ranked among the default pipeline and the peers that "
                    "filled at least 90 % of the cases): " + "; ".join(parts) + ".")
-        refs = [n for n in ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely") if n in names]
+        refs = [n for n in REFERENCE_PEERS if n in names]
         if refs:
             parts = []
             for r in ratios:
@@ -526,69 +560,90 @@ def _summary(rows: List[dict], names: List[str], ratios: Sequence[float]) -> Lis
     return out
 
 
-def _goals(rows: List[dict], scaling: List[dict], names: List[str], ratios: Sequence[float]) -> List[str]:
-    out = []
+def _median_chamfer(cut: List[dict], tool: str, **where) -> Optional[float]:
+    """Median Chamfer (×1e-3 of the diagonal) of ``tool``'s filled cut cases that match ``where``."""
+    return median([chamfer_e3(x) for x in cut if x["tool"] == tool and not failed(x) and x.get("chamfer") is not None
+                   and all(x[k] == v for k, v in where.items())])
+
+
+def _better_peer(cut: List[dict], refs: Sequence[str], **where) -> Optional[float]:
+    """The lower of the reference peers' median Chamfers where ``where`` holds."""
+    return min((m for m in (_median_chamfer(cut, t, **where) for t in refs) if m is not None), default=None)
+
+
+def _met(ok: bool) -> str:
+    return f"**{'met' if ok else 'not met'}**"
+
+
+def _goals(rows: List[dict], scale: Optional[dict], names: List[str], ratios: Sequence[float]) -> List[str]:
+    """The goals of the open issues, each stated with this run's numbers: fidelity per model
+    and ratio and overall (issue 11), closure and breakage, fill time on the real scans and
+    the 5,000,000-face scale case (issue 13)."""
+    out: List[str] = []
     cut = [r for r in rows if r["kind"] == "cut"]
     opened = [r for r in rows if r["kind"] == "open"]
-
-    def med_cd(tool, ratio):
-        return median([x["chamfer"] / x["diagonal"] * 1e3 for x in cut if x["tool"] == tool and x["ratio"] == ratio
-                        and x.get("chamfer") is not None and not failed(x)])
-
-    refs = [t for t in ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely") if t in names]
-    if "holefill" in names and refs and cut:
-        parts, met = [], True
+    if "holefill" not in names:
+        return out
+    refs = [t for t in REFERENCE_PEERS if t in names]
+    peer_label = " and ".join(refs)
+    if refs and cut:
+        cells, lost = 0, []
+        for model in sorted({x["model"] for x in cut}):
+            for r in ratios:
+                ours, peer = _median_chamfer(cut, "holefill", model=model, ratio=r), _better_peer(cut, refs, model=model, ratio=r)
+                if ours is None and peer is None:
+                    continue
+                cells += 1
+                if ours is None or (peer is not None and ours > peer):
+                    lost.append(f"{model} {pct(r)}: {fmt(ours)} vs {fmt(peer)}")
+        out.append(f"Issue 11 — on every model and ratio the default's median Chamfer no higher than the better of "
+                   f"{peer_label}: {_met(not lost)} ({cells - len(lost)} of {cells} model/ratio cells"
+                   + (f"; higher on {'; '.join(lost)}" if lost else "") + ").")
+        parts, ok_all, parts_margin, ok_margin = [], True, [], True
         for r in ratios:
-            ours = med_cd("holefill", r)
-            theirs = [med_cd(t, r) for t in refs]
-            ok = ours is not None and all(t is None or ours <= t for t in theirs)
-            met &= ok
-            parts.append(f"{pct(r)}: {fmt(ours)} vs " + " / ".join(fmt(t) for t in theirs))
-        out.append(f"Issue 4 — default median Chamfer no worse than {' and '.join(refs)} at every ratio: "
-                   f"**{'met' if met else 'not met'}** ({'; '.join(parts)}).")
-        er = median([x.get("edge_ratio") for x in cut if x["tool"] == "holefill" and not failed(x)])
-        out.append(f"Issue 4 — patch/ring edge-length ratio in 0.8–1.25: median {fmt(er)} "
-                   f"(**{'met' if er is not None and 0.8 <= er <= 1.25 else 'not met'}**).")
-        p5 = median([x.get("min_angle_p5") for x in cut if x["tool"] == "holefill" and not failed(x)])
-        out.append(f"Issue 4 — p5 of the new triangles' minimum angles ≥ 25°: median over cases {fmt(p5)}° "
-                   f"(**{'met' if p5 is not None and p5 >= 25 else 'not met'}**).")
-    if "holefill" in names and "MeshLib fillHoleNicely" in names and opened:
+            ours, peer = _median_chamfer(cut, "holefill", ratio=r), _better_peer(cut, refs, ratio=r)
+            ok = ours is not None and (peer is None or ours <= peer)
+            ok_all &= ok
+            parts.append(f"{pct(r)}: {fmt(ours)} vs {fmt(peer)}")
+            if r >= MARGIN_FROM_RATIO - 1e-12:
+                below = None if ours is None or not peer else 1.0 - ours / peer
+                ok_margin &= below is not None and below >= MARGIN
+                parts_margin.append(f"{pct(r)}: {'–' if below is None else f'{100 * below:.0f} %'}")
+        out.append(f"Issue 11 — overall median Chamfer no higher than the better peer at every ratio: {_met(ok_all)} "
+                   f"({'; '.join(parts)}).")
+        if parts_margin:
+            out.append(f"Issue 11 — overall medians at least {100 * MARGIN:.0f} % below the better peer at "
+                       f"{pct(MARGIN_FROM_RATIO)} and above: {_met(ok_margin)} (below by {'; '.join(parts_margin)}).")
+    hf_cut = [x for x in cut if x["tool"] == "holefill"]
+    hf_open = [x for x in opened if x["tool"] == "holefill"]
+    if hf_cut or hf_open:
+        filled = sum(not failed(x) for x in hf_cut)
+        broke = sum(bool(breakage(x)) for x in hf_cut + hf_open)
+        left = [f"{x['model']} ({x.get('boundary_edges', '?')} boundary edges)" for x in hf_open if failed(x)]
+        out.append(f"Closure and breakage — the default fills every hole and breaks nothing: "
+                   f"{_met(filled == len(hf_cut) and not left and broke == 0)} ({filled} of {len(hf_cut)} cut holes "
+                   f"filled; real scans left open: {', '.join(left) or 'none'} of {len(hf_open)}; "
+                   f"{broke} fill(s) with breakage).")
+    if SPEED_PEER in names and opened:
         parts, met = [], True
         for m in sorted({x["model"] for x in opened}):
-            a = next((x for x in opened if x["tool"] == "holefill" and x["model"] == m), None)
-            b = next((x for x in opened if x["tool"] == "MeshLib fillHoleNicely" and x["model"] == m), None)
-            if a and b and a.get("seconds") is not None and b.get("seconds") is not None:
-                met &= a["seconds"] <= b["seconds"]
-                left = f", holefill left {a['boundary_edges']} boundary edges open" if a.get("boundary_edges") else ""
-                first = (f"; first call {ms(a['first_seconds'])} vs {ms(b['first_seconds'])} ms"
-                         if a.get("first_seconds") is not None and b.get("first_seconds") is not None else "")
-                parts.append(f"{m} {ms(a['seconds'])} vs {ms(b['seconds'])} ms "
-                             f"({ms(b['total_seconds'])} ms with MeshLib's conversions{left}{first})")
+            a = next((x for x in hf_open if x["model"] == m), None)
+            b = next((x for x in opened if x["tool"] == SPEED_PEER and x["model"] == m), None)
+            if not (a and b and a.get("seconds") is not None and b.get("seconds") is not None):
+                continue
+            firsts = a.get("first_seconds") is not None and b.get("first_seconds") is not None
+            met &= a["seconds"] <= b["seconds"] and (not firsts or a["first_seconds"] <= b["first_seconds"])
+            first = f"; first call {ms(a['first_seconds'])} vs {ms(b['first_seconds'])}" if firsts else ""
+            parts.append(f"{m} {ms(a['seconds'])} vs {ms(b['seconds'])} ms{first}")
         if parts:
-            out.append("Issues 3/5 — on the real scans the default fill is no slower than MeshLib fillHoleNicely: "
-                       f"**{'met' if met else 'not met'}** ({'; '.join(parts)}).")
-    if "holefill" in names and cut:
-        f = [x for x in cut if x["tool"] == "holefill"]
-        out.append(f"Issue 3 — `auto` fills every cut hole: {sum(not failed(x) for x in f)}/{len(f)} filled, "
-                   f"{sum(bool(breakage(x)) for x in f)} with breakage.")
-    for tool in ("holefill", "holefill unfaired"):
-        out.extend(_growth_goal(scaling, tool))
-    return out
-
-
-def _growth_goal(scaling: List[dict], tool: str) -> List[str]:
-    out = []
-    pts = sorted((r["boundary_edges"] or r["size"], r["seconds"]) for r in scaling
-                 if r.get("series") == "boundary" and r["tool"] == tool and r["status"] == "ok")
-    if len(pts) >= 2:
-        xs, ys = zip(*pts)
-        k = fit_exponent(xs, ys)
-        half = len(xs) // 2
-        up = slice(half, None) if len(xs) >= 4 else slice(None)
-        k_up = fit_exponent(xs[up], ys[up])
-        ref = fit_exponent(xs[up], [x * math.log(x) for x in xs[up]])  # what h log h fits on these sizes
-        ok = k_up is not None and ref is not None and k_up <= ref + 0.1
-        out.append(f"Issue 5 — {tool}'s time against boundary length h: fitted exponent {fmt(k)} over "
-                   f"h = {xs[0]}…{xs[-1]}, {fmt(k_up)} over the upper half, where h log h fits {fmt(ref)} "
-                   f"(no faster than O(h log h), within 0.1: **{'met' if ok else 'not met'}**).")
+            out.append(f"Issue 13 — on every real scan the default fill no slower than {SPEED_PEER}, first call "
+                       f"included (same run): {_met(met)} ({'; '.join(parts)}).")
+    if scale:
+        parts, met = [], True
+        for key, label, goal, unit in SCALE_GOALS:
+            value = scale.get(key)
+            met &= value is not None and value < goal
+            parts.append(f"{label} {fmt(value)} {unit} (goal < {goal:g})")
+        out.append(f"Issue 13 — the {scale.get('faces', 0):,}-face mesh with {scale.get('holes', '?')} holes: "
+                   f"{_met(met)} ({'; '.join(parts)}).")
     return out
