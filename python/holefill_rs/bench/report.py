@@ -644,6 +644,7 @@ def _goals(rows: List[dict], scale: Optional[dict], names: List[str], ratios: Se
             value = scale.get(key)
             met &= value is not None and value < goal
             parts.append(f"{label} {fmt(value)} {unit} (goal < {goal:g})")
-        out.append(f"Issue 13 — the {scale.get('faces', 0):,}-face mesh with {scale.get('holes', '?')} holes: "
+        holes = scale.get("holes", scale.get("holes_asked", 0))
+        out.append(f"Issue 13 — the {scale.get('faces', 0):,}-face mesh with {holes:,} holes: "
                    f"{_met(met)} ({'; '.join(parts)}).")
     return out
