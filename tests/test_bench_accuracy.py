@@ -42,3 +42,31 @@ def test_a_broken_output_is_recorded_not_raised():
     pool.submit(row, case, np.zeros((2, 2)), np.array([[0, 1, 7]]), profile, lambda r: None)
     pool.close()
     assert row["status"] == "bad output" and row["error"].startswith("evaluation failed")
+
+
+class _TimingOut:
+    """A stand-in for a tool's worker process whose every call runs past the limit."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def call(self, name, vertices, faces, timeout):
+        self.calls += 1
+        return dict(status="timeout", error=f"no result in {timeout:.0f} s")
+
+
+def test_a_tool_that_timed_out_is_not_run_on_the_models_later_cases(tmp_path):
+    from holefill_rs import evaluate
+    from holefill_rs.bench.accuracy import run_accuracy
+
+    profile = Profile(**{**QUICK.__dict__, "closed_models": ("icosphere",), "open_models": (), "ratios": (0.03, 0.05),
+                         "seeds": 1, "timeout_s": 1.0})
+    cases, _ = make_cases(profile, tmp_path, lambda _: None)
+    assert len(cases) == 2
+    worker = _TimingOut()
+    name = "MeshFix repair"
+    rows = run_accuracy(cases, [name], profile, {evaluate.get_tool(name).group: worker}, lambda _: None)
+    assert worker.calls == 1
+    assert [r["status"] for r in rows] == ["timeout", "not run"]
+    assert "timed out (1 s) on icosphere 3% seed" in rows[1]["error"]
+    assert "chamfer" not in rows[1] and "seconds" not in rows[1]
