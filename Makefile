@@ -63,7 +63,7 @@ $(BENCH_STAMP): pyproject.toml | $(DEPS_STAMP)
 	touch $@
 
 ## bench: the side-by-side comparison with the peers (regenerates docs/BENCHMARKS.md and its
-## plots). Estimated on an idle 2-core machine: about 90 minutes the first time, about 55 once
+## plots). Estimated on an idle 2-core machine: 90-120 minutes the first time, about 60 once
 ## target/bench-cache/peers.json holds the peers' cut-hole rows (holefill's are always measured);
 ## `make bench-all` adds the criterion benchmarks
 bench: $(BUILD_STAMP) $(BENCH_STAMP)

@@ -180,9 +180,9 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         "(`target/bench-cache/peers.json`, keyed by the holed mesh, the tool's version and settings and the "
         "benchmark's code) and measures holefill's rows, the real scans and every section anew; the Cases "
         "section says how many rows came from the cache and when they were measured. Run time on an idle "
-        "2-core machine, estimated from the CPU time of one case of each model size per tool: about 90 "
-        "minutes the first time (the accuracy cases about 55, of which the -x4 variants about two thirds; "
-        "the scaling series, the 5M-face case and the other sections about 30), about 55 with the cache.")
+        "2-core machine, estimated from the CPU time of one case of each model size per tool: 90 to 120 "
+        "minutes the first time (the accuracy cases 60 to 80, of which the -x4 variants 40 to 50; the "
+        "scaling series, the 5M-face case and the other sections about 30), about 60 with the cache.")
     add("")
     # tools
     add("## Tools")
