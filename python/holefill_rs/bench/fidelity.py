@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import hashlib
 import json
 import time
 from pathlib import Path
@@ -39,14 +38,6 @@ SPHERE_LEVELS = (0, 1, 2)
 SPHERE_NOISE = 0.002
 #: short column names of the tables
 SHORT = {"CGAL triangulate_refine_and_fair_hole": "CGAL", "MeshLib fillHoleNicely": "fillHoleNicely"}
-
-
-def case_key(case) -> str:
-    """The key of one case in the peers' cache: its model, ratio, seed and a digest of its
-    holed mesh (a variant such as ``-closed`` changes when holefill's fill does)."""
-    digest = hashlib.sha1(np.ascontiguousarray(case.vertices).tobytes())
-    digest.update(np.ascontiguousarray(case.faces).tobytes())
-    return f"{case.model}|{case.ratio:g}|{case.seed}|{digest.hexdigest()[:16]}"
 
 
 def chamfer_of(case, vertices: np.ndarray, faces: np.ndarray, n_samples: int) -> Dict[str, object]:
@@ -83,7 +74,7 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
             peers: Sequence[str], models_dir: Path, cache: Optional[Path], n_samples: int, log) -> List[dict]:
     """One row per case and tool: ``model, ratio, seed, tool, chamfer, closed, faces_lost,
     seconds`` (and the fairing holefill chose). Peers' rows come from ``cache`` where there."""
-    from .cases import case_seed, cut_case
+    from .cases import case_key, case_seed, cut_case
     from .meshes import load_model
 
     cached: Dict[str, dict] = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
