@@ -60,34 +60,16 @@ def _arrays(poly):
     return np.array(points), np.array(tris, dtype=np.int64)
 
 
-def _border_starts(poly):
-    border = [h for h in poly.halfedges() if h.is_border()]
-    for h in border:
-        h.set_id(0)
-    starts = []
-    for h in border:
-        if h.id() == 1:
-            continue
-        starts.append(h)
-        g = h
-        while True:
-            g.set_id(1)
-            g = g.next()
-            if g == h:
-                break
-    return starts
-
-
 def cgal_patch(v, f, fair: bool):
     """CGAL's triangulate(_refine_and_fair)_hole on every loop: vertices, faces, new-vertex mask."""
     from CGAL import CGAL_Polygon_mesh_processing as pmp
 
-    from holefill_rs.bench.peers import _quiet_fds
+    from holefill_rs.bench.peers import _quiet_fds, cgal_border_loops
 
     poly = _polyhedron(v, f)
     new = []
     with _quiet_fds():
-        for h in _border_starts(poly):
+        for h in cgal_border_loops(poly):
             facets, verts = [], []
             if fair:
                 pmp.triangulate_refine_and_fair_hole(poly, h, facets, verts)

@@ -172,6 +172,26 @@ def _write_off(path: str, v: np.ndarray, f: np.ndarray) -> None:
         np.savetxt(out, np.c_[np.full(len(f), 3), f], fmt="%d")
 
 
+def cgal_border_loops(poly) -> list:
+    """One border halfedge per border loop of a CGAL ``Polyhedron_3`` (each loop walked by
+    ``next()``; the halfedges' ids are used as visited marks)."""
+    border = [h for h in poly.halfedges() if h.is_border()]
+    for h in border:
+        h.set_id(0)
+    starts = []
+    for h in border:
+        if h.id() == 1:
+            continue
+        starts.append(h)
+        g = h
+        while True:
+            g.set_id(1)
+            g = g.next()
+            if g == h:
+                break
+    return starts
+
+
 def fill_cgal(v, f):
     """CGAL's ``triangulate_refine_and_fair_hole`` on every border loop of a ``Polyhedron_3``."""
     from CGAL import CGAL_Polygon_mesh_processing as pmp
@@ -193,25 +213,11 @@ def fill_cgal(v, f):
             if poly.size_of_facets() != len(cf):
                 raise RuntimeError(f"CGAL read {poly.size_of_facets()} of {len(cf)} faces (not a valid polyhedral surface)")
             start = time.perf_counter()
-            border = [h for h in poly.halfedges() if h.is_border()]
-            for h in border:
-                h.set_id(0)
-            starts = []
-            for h in border:  # one halfedge per loop, loops walked by next()
-                if h.id() == 1:
-                    continue
-                starts.append(h)
-                g = h
-                while True:
-                    g.set_id(1)
-                    g = g.next()
-                    if g == h:
-                        break
             facets, verts = [], []
-            for h in starts:
+            for h in cgal_border_loops(poly):
                 pmp.triangulate_refine_and_fair_hole(poly, h, facets, verts)
             seconds = time.perf_counter() - start
-            del facets, verts, border, starts
+            del facets, verts
             # read back at full precision (write_to_file keeps 6 digits)
             points = []
             for i, vh in enumerate(poly.vertices()):
