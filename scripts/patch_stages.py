@@ -47,24 +47,11 @@ def _polyhedron(v, f):
             return Polyhedron_3(path)
 
 
-def _arrays(poly):
-    points = []
-    for i, vh in enumerate(poly.vertices()):
-        vh.set_id(i)
-        p = vh.point()
-        points.append((p.x(), p.y(), p.z()))
-    tris = []
-    for fh in poly.facets():
-        h = fh.halfedge()
-        tris.append((h.vertex().id(), h.next().vertex().id(), h.next().next().vertex().id()))
-    return np.array(points), np.array(tris, dtype=np.int64)
-
-
 def cgal_patch(v, f, fair: bool):
     """CGAL's triangulate(_refine_and_fair)_hole on every loop: vertices, faces, new-vertex mask."""
     from CGAL import CGAL_Polygon_mesh_processing as pmp
 
-    from holefill_rs.bench.peers import _quiet_fds, cgal_border_loops
+    from holefill_rs.bench.peers import _quiet_fds, cgal_arrays, cgal_border_loops
 
     poly = _polyhedron(v, f)
     new = []
@@ -76,7 +63,7 @@ def cgal_patch(v, f, fair: bool):
             else:
                 pmp.triangulate_and_refine_hole(poly, h, facets, verts)
             new.extend(verts)
-    vo, fo = _arrays(poly)
+    vo, fo = cgal_arrays(poly)
     mask = np.zeros(len(vo), dtype=bool)
     mask[[vh.id() for vh in new]] = True
     return vo, fo, mask
@@ -86,13 +73,13 @@ def cgal_fair(v, f, mask):
     """CGAL's ``fair()`` of the masked vertices (defaults)."""
     from CGAL import CGAL_Polygon_mesh_processing as pmp
 
-    from holefill_rs.bench.peers import _quiet_fds
+    from holefill_rs.bench.peers import _quiet_fds, cgal_arrays
 
     poly = _polyhedron(v, f)
     handles = list(poly.vertices())
     with _quiet_fds():
         pmp.fair(poly, [handles[i] for i in np.nonzero(mask)[0]])
-    return _arrays(poly)
+    return cgal_arrays(poly)
 
 
 def thin_plate(v, f, mask, solves: int):

@@ -192,6 +192,24 @@ def cgal_border_loops(poly) -> list:
     return starts
 
 
+def cgal_arrays(poly):
+    """The vertices and triangles of a CGAL ``Polyhedron_3``, read back at full precision
+    (``write_to_file`` keeps 6 digits); the vertices' ids are set to their order. Raises
+    ``RuntimeError`` on a face that is not a triangle."""
+    points = []
+    for i, vh in enumerate(poly.vertices()):
+        vh.set_id(i)
+        p = vh.point()
+        points.append((p.x(), p.y(), p.z()))
+    tris = []
+    for fh in poly.facets():
+        h = fh.halfedge()
+        if fh.facet_degree() != 3:
+            raise RuntimeError("CGAL produced a non-triangle face")
+        tris.append((h.vertex().id(), h.next().vertex().id(), h.next().next().vertex().id()))
+    return np.array(points, dtype=np.float64).reshape(-1, 3), np.array(tris, dtype=np.int64).reshape(-1, 3)
+
+
 def fill_cgal(v, f):
     """CGAL's ``triangulate_refine_and_fair_hole`` on every border loop of a ``Polyhedron_3``."""
     from CGAL import CGAL_Polygon_mesh_processing as pmp
@@ -218,19 +236,8 @@ def fill_cgal(v, f):
                 pmp.triangulate_refine_and_fair_hole(poly, h, facets, verts)
             seconds = time.perf_counter() - start
             del facets, verts
-            # read back at full precision (write_to_file keeps 6 digits)
-            points = []
-            for i, vh in enumerate(poly.vertices()):
-                vh.set_id(i)
-                p = vh.point()
-                points.append((p.x(), p.y(), p.z()))
-            tris = []
-            for fh in poly.facets():
-                h = fh.halfedge()
-                if fh.facet_degree() != 3:
-                    raise RuntimeError("CGAL produced a non-triangle face")
-                tris.append((h.vertex().id(), h.next().vertex().id(), h.next().next().vertex().id()))
-        return np.array(points, dtype=np.float64).reshape(-1, 3), np.array(tris, dtype=np.int64).reshape(-1, 3), seconds
+            points, tris = cgal_arrays(poly)
+        return points, tris, seconds
 
 
 def fill_vtk(v, f):
