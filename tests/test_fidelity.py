@@ -45,3 +45,25 @@ def test_benchmark_variants_keep_the_surface_and_add_the_asked_noise():
     # along the normals: the sphere's vertices move radially
     radial = np.abs(np.einsum("ij,ij->i", noisy - v4, v4 / np.linalg.norm(v4, axis=1, keepdims=True)))
     assert np.allclose(radial, moved, rtol=0.05, atol=1e-9)
+
+
+def test_best_of_two_variants_takes_the_lower_chamfer_per_hole_and_the_first_where_the_second_is_open():
+    from holefill_rs.bench.fidelity import best_of_lines
+
+    def row(seed, tool, chamfer, closed=True):
+        return dict(model="m", ratio=0.01, seed=seed, tool=tool, chamfer=chamfer, closed=closed, faces_lost=0)
+
+    rows = [row(0, "holefill auto", 2.0), row(0, "holefill minweight:auto", 1.0), row(0, "CGAL", 1.5),
+            row(1, "holefill auto", 4.0), row(1, "holefill minweight:auto", 8.0), row(1, "CGAL", 3.0),
+            row(2, "holefill auto", 3.0), row(2, "holefill minweight:auto", float("nan"), closed=False),
+            row(2, "CGAL", 5.0)]
+    lines = best_of_lines(rows, "auto", "minweight:auto")
+    all_row = next(line for line in lines if line.startswith("| all |"))
+    cells = [c.strip() for c in all_row.strip("|").split("|")]
+    # geometric means: auto (2, 4, 3), minweight (1, 8, 3: the open hole counts as auto's), best (1, 4, 3)
+    assert cells[1] == "3"
+    assert np.isclose(float(cells[2]), 24 ** (1 / 3), atol=1e-3)
+    assert np.isclose(float(cells[3]), 24 ** (1 / 3), atol=1e-3)
+    assert np.isclose(float(cells[4]), 12 ** (1 / 3), atol=1e-3)
+    assert cells[5] == "1 / 1"
+    assert lines[-1] == "Holes at or below the better peer (of 3): auto 1, minweight:auto 2, best of both 2"

@@ -9,6 +9,11 @@ The peers' numbers do not change when holefill does, so they are kept in a cache
 ``python -m holefill_rs.bench.fidelity --models spot fandisk --ratios 0.01 0.03 --seeds 2``
 prints the tables (Markdown) and writes every case to ``--csv`` where given.
 
+A variant is a ``fair=`` value (``auto``) or ``method:fair`` (``minweight:auto``: the
+minimum-weight triangulation for every hole, faired by the default). ``--best-of A B``
+adds the per-hole best of two variants (an oracle: how much a per-hole choice between
+them could gain at most), its geometric mean and the holes where each is better.
+
 ``--spheres`` measures the generated sphere set instead (:func:`sphere_rows`): one cap hole
 at 1x, 4x and 16x the resolution of a smooth, a faceted and a noisy icosphere, and the
 spread of each variant's Chamfer over the resolutions.
@@ -28,7 +33,8 @@ import numpy as np
 MODELS = ("armadillo", "armadillo-noisy", "spot", "fandisk", "cow", "stanford-bunny-closed")
 RATIOS = (0.005, 0.01, 0.03, 0.10)
 PEERS = ("CGAL triangulate_refine_and_fair_hole", "MeshLib fillHoleNicely")
-#: holefill's variants measured by default: the default fill and each fairing ``auto`` chooses from
+#: holefill's variants measured by default (``fair`` or ``method:fair``): the default fill and
+#: each fairing ``auto`` chooses from
 VARIANTS = ("auto", "triharmonic", "biharmonic")
 #: the generated sphere set: surfaces, cap shares of the area, subdivision levels (1x/4x/16x)
 SPHERE_SURFACES = ("smooth", "faceted", "noisy")
@@ -41,21 +47,24 @@ SHORT = {"CGAL triangulate_refine_and_fair_hole": "CGAL", "MeshLib fillHoleNicel
 
 
 def chamfer_of(case, vertices: np.ndarray, faces: np.ndarray, n_samples: int) -> Dict[str, object]:
-    """Chamfer (×1e-3 of the diagonal), closure and lost faces of one fill of ``case``."""
+    """Chamfer (×1e-3 of the diagonal; NaN where the fill left the hole open), closure and
+    lost faces of one fill of ``case``."""
     from .metrics import evaluate_fill
 
     m = evaluate_fill(case.vertices, case.faces, case.removed, vertices, faces, n_samples=n_samples,
                       emd_samples=16, seed=case.seed or 0, check_intersections=False,
                       input_topology=case.info.get("topology"))
-    return dict(chamfer=1e3 * m["chamfer"] / m["diagonal"], closed=bool(m["closed"]), faces_lost=int(m["faces_lost"]))
+    chamfer = float("nan") if m["chamfer"] is None else 1e3 * m["chamfer"] / m["diagonal"]
+    return dict(chamfer=chamfer, closed=bool(m["closed"]), faces_lost=int(m["faces_lost"]))
 
 
-def _holefill(case, fair: str) -> Dict[str, object]:
+def _holefill(case, variant: str) -> Dict[str, object]:
     import holefill_rs as hf
 
+    method, _, fair = variant.rpartition(":")
     n_used = int(case.faces.max()) + 1
     start = time.perf_counter()
-    (ov, of), report = hf.fill_holes((case.vertices[:n_used], case.faces), fair=fair)
+    (ov, of), report = hf.fill_holes((case.vertices[:n_used], case.faces), method=method or "auto", fair=fair)
     seconds = time.perf_counter() - start
     chosen = sorted({h.fairing for h in report.holes if h.status == "filled"})
     return dict(ov=ov, of=of, seconds=seconds, fairing="/".join(str(c) for c in chosen))
@@ -94,9 +103,9 @@ def measure(models: Sequence[str], ratios: Sequence[float], seeds: int, variants
                     log(f"{model} {ratio:g} seed {seed}: no disc cut ({exc})")
                     continue
                 base = dict(model=model, ratio=ratio, seed=seed)
-                for fair in variants:
-                    out = _holefill(case, fair)
-                    row = dict(base, tool=f"holefill {fair}", seconds=out["seconds"], fairing=out["fairing"])
+                for variant in variants:
+                    out = _holefill(case, variant)
+                    row = dict(base, tool=f"holefill {variant}", seconds=out["seconds"], fairing=out["fairing"])
                     row.update(chamfer_of(case, out["ov"], out["of"], n_samples))
                     rows.append(row)
                 for name in peers:
@@ -169,9 +178,10 @@ def sphere_rows(surfaces: Sequence[str], variants: Sequence[str], n_samples: int
             for fair in variants:
                 levels = SPHERE_LEVELS[1:] if surface == "noisy" else SPHERE_LEVELS
                 chamfers, chosen = [], []
+                method, _, fairing = fair.rpartition(":")
                 for level in levels:
                     v, kept, removed = sphere_case(surface, share, level)
-                    (ov, of), report = hf.fill_holes(compact(v, kept), fair=fair)
+                    (ov, of), report = hf.fill_holes(compact(v, kept), method=method or "auto", fair=fairing)
                     m = evaluate_fill(v, kept, removed, ov, of, n_samples=n_samples, emd_samples=16,
                                       check_intersections=False)
                     chamfers.append(1e3 * m["chamfer"] / m["diagonal"])
@@ -224,6 +234,46 @@ def tables(rows: List[dict], ratios: Sequence[float]) -> List[str]:
     return out
 
 
+def _geomean(values: Sequence[float]) -> float:
+    return float(np.exp(np.mean(np.log(values)))) if len(values) else float("nan")
+
+
+def best_of_lines(rows: List[dict], first: str, second: str) -> List[str]:
+    """Markdown: the per-hole best of two holefill variants (``first`` where ``second``
+    left the hole open) against each, as geometric means over the holes ``first`` closed,
+    overall and per model, with the holes where each is better by over 1 % and those at
+    or below the better peer."""
+    by_case: Dict[tuple, Dict[str, dict]] = {}
+    for r in rows:
+        by_case.setdefault((r["model"], r["ratio"], r["seed"]), {})[r["tool"]] = r
+    a_tool, b_tool = f"holefill {first}", f"holefill {second}"
+    holes = []
+    for (model, _, _), tools in by_case.items():
+        a = tools.get(a_tool)
+        if a is None or not a["closed"]:
+            continue
+        b = tools.get(b_tool)
+        b_chamfer = b["chamfer"] if b is not None and b["closed"] else a["chamfer"]
+        peers = [t["chamfer"] for name, t in tools.items() if not name.startswith("holefill") and t["closed"]]
+        holes.append(dict(model=model, a=a["chamfer"], b=b_chamfer, best=min(a["chamfer"], b_chamfer),
+                          peer=min(peers) if peers else float("nan")))
+    if not holes:
+        return []
+    out = [f"| model | holes | {first} | {second} | best of both | {second} better / worse |", "|---|---:|---:|---:|---:|---|"]
+    for model in list(dict.fromkeys(h["model"] for h in holes)) + ["all"]:
+        hs = [h for h in holes if model in ("all", h["model"])]
+        better = sum(h["b"] < 0.99 * h["a"] for h in hs)
+        worse = sum(h["a"] < 0.99 * h["b"] for h in hs)
+        out.append(f"| {model} | {len(hs)} | " + " | ".join(f"{_geomean([h[k] for h in hs]):.3f}" for k in ("a", "b", "best"))
+                   + f" | {better} / {worse} |")
+    with_peer = [h for h in holes if not np.isnan(h["peer"])]
+    if not with_peer:
+        return out
+    out += ["", "Holes at or below the better peer (of %d): " % len(with_peer) + ", ".join(
+        f"{name} {sum(h[k] <= h['peer'] for h in with_peer)}" for name, k in ((first, "a"), (second, "b"), ("best of both", "best")))]
+    return out
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """The command line: measure, print the tables, write the rows as CSV where asked."""
     from .meshes import default_models_dir
@@ -232,7 +282,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--models", nargs="+", default=list(MODELS))
     p.add_argument("--ratios", nargs="+", type=float, default=list(RATIOS))
     p.add_argument("--seeds", type=int, default=2)
-    p.add_argument("--variants", nargs="+", default=list(VARIANTS), help="holefill fair= values to run")
+    p.add_argument("--variants", nargs="+", default=list(VARIANTS),
+                   help="holefill variants to run: fair= values, or method:fair (minweight:auto)")
+    p.add_argument("--best-of", nargs=2, metavar=("A", "B"), default=None,
+                   help="also the per-hole best of variants A and B (both among --variants)")
     p.add_argument("--peers", nargs="*", default=list(PEERS))
     p.add_argument("--samples", type=int, default=2048)
     p.add_argument("--models-dir", type=Path, default=None)
@@ -241,6 +294,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--spheres", nargs="*", default=None, choices=SPHERE_SURFACES,
                    help="measure the generated sphere set instead (all surfaces where none is named)")
     a = p.parse_args(argv)
+    if a.best_of and not set(a.best_of) <= set(a.variants):
+        p.error(f"--best-of {' '.join(a.best_of)}: both must be among --variants ({' '.join(a.variants)})")
     if a.spheres is not None:
         rows = sphere_rows(a.spheres or SPHERE_SURFACES, a.variants, max(a.samples, 4096), lambda s: print(s, flush=True))
         print("\n".join(sphere_table(rows)))
@@ -253,6 +308,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             w.writeheader()
             w.writerows(rows)
     print("\n".join(tables(rows, a.ratios)))
+    if a.best_of:
+        print("\n" + "\n".join(best_of_lines(rows, *a.best_of)))
     return 0
 
 
