@@ -64,6 +64,50 @@ def test_generator_output_shapes_for_every_input_size():
         assert all(any(np.array_equal(p, q) for q in parts) for p in out[2 * n:])
 
 
+@pytest.mark.parametrize("training", [True, False])
+def test_generator_layers_compute_the_plain_edge_convolution_and_up_unit(training):
+    """The generator's blocks split their first layers into a per-point and a per-edge part
+    (docs/LEARNED.md, "Inference time"); they must compute what the plain layers compute:
+    the MLP on ``[f_i, f_j - f_i]`` of the feature-space neighbours, max-pooled, and the MLP
+    on ``[f repeated r times, grid code]`` - in training mode (batch statistics) and in
+    evaluation."""
+    from holefill_rs.learn.model import _group, knn_in_feature_space
+
+    model = tiny_model(seed=3)
+    generator = model.generator.train(training)
+    if not training:   # running statistics other than the initial ones
+        with torch.no_grad():
+            for m in generator.modules():
+                if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
+                    m.running_mean.uniform_(-0.5, 0.5)
+                    m.running_var.uniform_(0.5, 2.0)
+    features = torch.randn(3, 16, 50)
+    block = generator.blocks[0]
+    neighbours = _group(features, knn_in_feature_space(features, block.knn))
+    centre = features.unsqueeze(-1).expand_as(neighbours)
+    y = torch.cat([block.first(torch.cat([centre, neighbours - centre], 1)), centre], 1)
+    for layer in block.dense:
+        y = torch.cat([layer(y), y], 1)
+    assert torch.allclose(block(features), y.max(-1).values, atol=1e-5)
+    up, f = generator.up1, torch.randn(3, model.network.features, 50)
+    code = up.code.repeat(1, 50).unsqueeze(0).expand(3, 2, 100)
+    plain = up.mlp(torch.cat([f.repeat_interleave(up.ratio, dim=2), code], 1))
+    assert torch.allclose(up(f), plain, atol=1e-5)
+
+
+def test_compact_blocks_split_the_points_into_near_equal_blocks():
+    rng = np.random.default_rng(4)
+    pts = sphere_cap(1000, 0.6, rng)
+    for count in (1, 3, 7, 12):
+        blocks = learn.compact_blocks(pts, count)
+        assert len(blocks) == count
+        assert np.array_equal(np.sort(np.concatenate(blocks)), np.arange(1000))
+        assert max(map(len, blocks)) - min(map(len, blocks)) <= 1
+    # compact: every block lies well within the patch's radius (a random split would span it all)
+    radius = [np.linalg.norm(pts[b] - pts[b].mean(0), axis=1).max() for b in learn.compact_blocks(pts, 12)]
+    assert max(radius) < 0.7 * np.linalg.norm(pts - pts.mean(0), axis=1).max()
+
+
 def test_discriminator_confidence_is_in_unit_interval():
     model = tiny_model()
     c = model.discriminator(torch.randn(4, 64, 3) * 10)
@@ -105,6 +149,25 @@ def test_reconstruction_loss_spacing_weighting_weighs_the_scales_alike():
         assert float(reconstruction_loss([o], [g], weighting)) == pytest.approx(raw[0])
     with pytest.raises(MeshError, match="scale weighting"):
         reconstruction_loss([o], [g], "magic")
+
+
+def test_batch_norm_running_statistics_are_those_of_p1_alone(tiny_patches):
+    """A MU-GAN step normalises every scale by its batch's statistics but keeps the running
+    statistics (used in evaluation, where the generator sees P1-sized inputs) of P1 alone."""
+    import copy
+
+    from holefill_rs.learn.data import training_batch
+
+    model = learn.new_model(learn.NetworkConfig(), learn.TrainConfig(patch_points=128, batch_size=4, seed=2, scales=3))
+    reference = copy.deepcopy(model.generator).train()
+    index = np.arange(4)
+    Trainer(model, tiny_patches).step(index)
+    inputs, _ = training_batch(tiny_patches, index, np.random.default_rng(2))   # the trainer's first batch
+    with torch.no_grad():
+        reference(torch.from_numpy(inputs[0]))
+    for (name, after), expected in zip(model.generator.named_buffers(), reference.buffers()):
+        if "running" in name:
+            assert torch.allclose(after, expected, atol=1e-6), name
 
 
 def test_fixed_seed_gives_the_same_weights(tiny_patches):

@@ -14,7 +14,7 @@ from ..errors import MeshError
 #: public name -> the submodule that defines it
 _LAZY = {
     **{name: "complete" for name in ("PATCH_POINTS", "complete_in_parts", "complete_patch", "default_model", "fill_point_cloud",
-                                              "hole_rims", "upsample_locally")},
+                                              "hole_rims", "upsample_locally", "compact_blocks")},
     **{name: "model" for name in ("Discriminator", "Generator", "NetworkConfig")},
     **{name: "train" for name in ("Model", "TrainConfig", "chamfer_distance", "load_model", "new_model", "start_from", "train_model")},
     **{name: "cloud" for name in ("load_points", "save_points")},

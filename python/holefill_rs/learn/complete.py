@@ -35,6 +35,13 @@ def default_model() -> Model:
     return load_model(SHIPPED_MODEL)
 
 
+def _evaluating(model: Model) -> None:
+    """Puts the generator into evaluation mode (batch norms by their running statistics)
+    where it is not (a model fresh from training); a no-op, without walking the modules, otherwise."""
+    if model.generator.training:
+        model.generator.eval()
+
+
 def check_points(points, what: str = "points") -> np.ndarray:
     """``points`` as float64 ``(n, 3)``; :class:`MeshError` when empty, not finite, of the
     wrong shape or fewer than :data:`MIN_POINTS`."""
@@ -53,8 +60,9 @@ def check_points(points, what: str = "points") -> np.ndarray:
     return np.ascontiguousarray(pts)
 
 
-#: neighbourhoods of :func:`upsample_locally` per part the input needs (each input point lies in several)
-NEIGHBOURHOOD_COVER = 3.0
+#: input points per neighbourhood of :func:`upsample_locally` over the points it upsamples
+#: (the neighbourhood's margin of context around its block; docs/LEARNED.md, "Inference time")
+NEIGHBOURHOOD_COVER = 1.5
 #: a point of the whole-patch completion is added to the local upsampling where it is farther
 #: than this many times the upsampling's point spacing from every one of its points
 #: (in CD 0.5 measured better than 1.0; 0.25 lowers CD further but raises EMD, docs/LEARNED.md)
@@ -84,7 +92,7 @@ def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> n
     # pad the last parts by repeating their own points; the outputs of padding are dropped
     padded = np.concatenate([order, order[: parts * size - n]]).reshape(size, parts).T
     batch = torch.from_numpy(normalised[padded].astype(np.float32))
-    model.generator.eval()
+    _evaluating(model)
     out = model.generator(batch).numpy().astype(np.float64)            # (parts, r size, 3)
     r = model.network.ratio
     keep = np.zeros((size, parts), dtype=bool).reshape(-1)
@@ -94,42 +102,62 @@ def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> n
     return dense * scale + centre
 
 
+def compact_blocks(points: np.ndarray, count: int) -> List[np.ndarray]:
+    """The indices of ``points`` ``(n, 3)`` split into ``count`` compact blocks of nearly
+    equal size (``n / count``, rounded): cuts at the matching rank along the principal
+    direction, recursively (the leaves of a balanced k-d tree with principal-axis splits)."""
+    blocks, stack = [], [(np.arange(len(points)), count)]
+    while stack:
+        index, parts = stack.pop()
+        if parts == 1:
+            blocks.append(index)
+            continue
+        p = points[index] - points[index].mean(0)
+        along = p @ np.linalg.eigh(p.T @ p)[1][:, 2]
+        left = parts // 2
+        cut = round(len(index) * left / parts)
+        order = np.argpartition(along, cut)
+        stack += [(index[order[:cut]], left), (index[order[cut:]], parts - left)]
+    return blocks
+
+
 @torch.no_grad()
 def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
     """``points`` ``(n, 3)`` upsampled ``(r n, 3)`` neighbourhood by neighbourhood, at the
     point density the model was trained on (as PU-Net/PU-GAN apply a patch-trained network
-    to a large cloud): seeds by farthest-point sampling, each seed's ``model.input_points``
-    nearest points normalised to the unit sphere on their own; each input point takes its
-    ``r`` new points from the neighbourhood of the nearest seed that holds it. Precise where
-    the input is dense; a hole wider than a neighbourhood stays open (the parts of
+    to a large cloud): the points split into compact blocks (:func:`compact_blocks`) of
+    ``model.input_points / NEIGHBOURHOOD_COVER`` points; each block's neighbourhood is the
+    block and the points nearest its centroid, ``model.input_points`` in all, normalised
+    to the unit sphere on its own and upsampled in one batch with the others; each input
+    point takes its ``r`` new points from its block's neighbourhood. Precise where the
+    input is dense; a hole wider than a neighbourhood stays open (the parts of
     :func:`complete_in_parts` fill it)."""
     pts = check_points(points)
     model = model or default_model()
     n, size = len(pts), min(model.input_points, len(pts))
-    seeds = _core.farthest_point_sampling(pts, min(math.ceil(NEIGHBOURHOOD_COVER * n / size), n), 0)
-    held = np.zeros(n, dtype=bool)
-    held[_core.k_nearest(pts, pts[seeds], size).ravel()] = True
-    while not held.all():   # points in no neighbourhood (not seen on surface patches): seeds among them
-        left = np.flatnonzero(~held)
-        extra = left[_core.farthest_point_sampling(np.ascontiguousarray(pts[left]), math.ceil(len(left) / size), 0)]
-        held[_core.k_nearest(pts, pts[extra], size).ravel()] = True
-        seeds = np.concatenate([seeds, extra])
-    groups = _core.k_nearest(pts, pts[seeds], size)                      # (m, size)
+    blocks = compact_blocks(pts, math.ceil(NEIGHBOURHOOD_COVER * n / size))
+    centroids = np.array([pts[b].mean(0) for b in blocks])
+    nearest = _core.k_nearest(pts, centroids, size)                       # (m, size)
+    groups = np.empty((len(blocks), size), dtype=np.int64)
+    in_block = np.zeros(n, dtype=bool)
+    for j, block in enumerate(blocks):   # the block first, then its nearest other points
+        in_block[block] = True
+        others = nearest[j][~in_block[nearest[j]]]
+        groups[j] = np.concatenate([block, others[: size - len(block)]])
+        in_block[block] = False
     local = pts[groups]
     centres = local.mean(1, keepdims=True)
     scales = np.linalg.norm(local - centres, axis=2).max(1)[:, None, None]
     if not (scales > 0).all():
         raise MeshError("the points are all at one position")
-    model.generator.eval()
+    _evaluating(model)
     out = model.generator(torch.from_numpy(((local - centres) / scales).astype(np.float32))).numpy()
     r = model.network.ratio
     out = out.astype(np.float64).reshape(len(groups), size, r, 3) * scales[..., None] + centres[..., None, :]
-    slot = np.full((len(groups), n), -1)
-    slot[np.arange(len(groups))[:, None], groups] = np.arange(size)
-    distance = np.linalg.norm(pts[None] - pts[seeds][:, None], axis=2)
-    distance[slot < 0] = np.inf
-    best = distance.argmin(0)
-    return out[best, slot[best, np.arange(n)]].reshape(-1, 3)
+    dense = np.empty((n, r, 3))
+    for j, block in enumerate(blocks):
+        dense[block] = out[j, : len(block)]
+    return dense.reshape(-1, 3)
 
 
 def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 
 @dataclass(frozen=True)
@@ -50,11 +51,11 @@ def _mlp(widths, batch_norm: bool = True, last_activation: bool = True) -> nn.Se
 
 def knn_in_feature_space(features: torch.Tensor, k: int) -> torch.Tensor:
     """Indices ``(B, n, k)`` of the ``k`` nearest points of every point by feature distance
-    (the point itself included)."""
+    (the point itself included), ranked by ``|f_j|^2 - 2 f_i . f_j`` (the squared distance
+    less ``|f_i|^2``, which is the same along a row) - one batched product, no square root."""
     f = features.transpose(1, 2)                         # (B, n, C)
-    dist = torch.cdist(f, f)                             # (B, n, n)
-    k = min(k, f.shape[1])
-    return dist.topk(k, dim=-1, largest=False).indices
+    ranking = torch.baddbmm(f.square().sum(-1).unsqueeze(1), f, features, alpha=-2)   # (B, n, n)
+    return ranking.topk(min(k, f.shape[1]), dim=-1, largest=False).indices
 
 
 def _group(features: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
@@ -68,11 +69,18 @@ def _group(features: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
 class DenseEdgeBlock(nn.Module):
     """One feature-extraction block with intra-level dense connections: the neighbourhood is
     found in feature space, edge features ``[f_i, f_j - f_i]`` go through densely connected
-    MLPs and are max-pooled over the neighbours."""
+    MLPs and are max-pooled over the neighbours.
+
+    Every layer is linear in its input, so the part of it that acts on the point's own
+    feature ``f_i`` (the same for all ``k`` neighbours) is computed once per point and only
+    the rest per edge: the first layer's ``W [f_i, f_j - f_i] = (W_i - W_j) f_i + W_j f_j``
+    projects the features before they are grouped (as DGCNN implementations do), the
+    dense layers take ``f_i``'s share per point. The same function as the plain edge
+    convolution, with a fraction of its work."""
 
     def __init__(self, in_channels: int, growth: int, knn: int, layers: int = 3):
         super().__init__()
-        self.knn = knn
+        self.knn, self.growth = knn, growth
         self.first = nn.Sequential(nn.Conv2d(2 * in_channels, growth, 1), nn.BatchNorm2d(growth), nn.ReLU(inplace=True))
         self.dense = nn.ModuleList(
             nn.Sequential(nn.Conv2d(in_channels + growth * (i + 1), growth, 1), nn.BatchNorm2d(growth),
@@ -83,13 +91,22 @@ class DenseEdgeBlock(nn.Module):
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
         """The module applied to a batch of point features ``(batch, channels, points)``."""
+        c = features.shape[1]
         index = knn_in_feature_space(features, self.knn)
-        neighbours = _group(features, index)                             # (B, C, n, k)
-        centre = features.unsqueeze(-1).expand_as(neighbours)
-        y = torch.cat([self.first(torch.cat([centre, neighbours - centre], 1)), centre], 1)
+        conv = self.first[0]
+        w = conv.weight[:, :, 0, 0]                                      # (growth, 2 C): [W_i | W_j]
+        own = F.conv1d(features, (w[:, :c] - w[:, c:]).unsqueeze(-1), conv.bias)
+        grouped = _group(F.conv1d(features, w[:, c:].unsqueeze(-1)), index)      # (B, growth, n, k)
+        edges = [self.first[1:](grouped + own.unsqueeze(-1))]            # per-edge outputs, newest first
+        # a dense layer's input is [its predecessors' outputs, f_i]: one convolution per part, f_i's per point
         for layer in self.dense:
-            y = torch.cat([layer(y), y], 1)
-        return y.max(-1).values
+            conv = layer[0]
+            w = conv.weight[:, :, 0, 0]
+            out = F.conv1d(features, w[:, -c:].unsqueeze(-1), conv.bias).unsqueeze(-1)
+            for j, edge in enumerate(edges):
+                out = out + F.conv2d(edge, w[:, j * self.growth:(j + 1) * self.growth, None, None])
+            edges.insert(0, layer[1:](out))
+        return torch.cat([edge.max(-1).values for edge in edges] + [features], 1)
 
 
 class UpUnit(nn.Module):
@@ -107,9 +124,13 @@ class UpUnit(nn.Module):
     def forward(self, features: torch.Tensor) -> torch.Tensor:
         """The module applied to a batch of point features ``(batch, channels, points)``."""
         b, c, n = features.shape
-        repeated = features.repeat_interleave(self.ratio, dim=2)            # (B, C, r n)
-        code = self.code.repeat(1, n).unsqueeze(0).expand(b, 2, n * self.ratio)
-        return self.mlp(torch.cat([repeated, code], 1))
+        conv = self.mlp[0]
+        w = conv.weight[:, :, 0]
+        # the first layer on [f repeated r times, code]: W_f f once per point plus W_code code once per copy
+        per_point = F.conv1d(features, w[:, :c].unsqueeze(-1))              # (B, C', n)
+        per_copy = w[:, c:] @ self.code + conv.bias.unsqueeze(-1)           # (C', r)
+        first = (per_point.unsqueeze(-1) + per_copy.unsqueeze(1)).reshape(b, -1, n * self.ratio)
+        return self.mlp[1:](first)
 
 
 class DownUnit(nn.Module):
@@ -179,8 +200,11 @@ class Generator(nn.Module):
             f = block(f)
             levels.append(f)
         local = torch.cat(levels, 1)
-        global_feature = local.max(-1, keepdim=True).values.expand_as(local)
-        f = self.reduce(torch.cat([local, global_feature], 1))
+        # reduce [local, the patch's global feature]: the global feature's share once per patch
+        conv, k = self.reduce[0], local.shape[1]
+        w = conv.weight[:, :, 0]
+        f = F.conv1d(local, w[:, :k].unsqueeze(-1), conv.bias) + w[:, k:] @ local.max(-1, keepdim=True).values
+        f = self.reduce[1:](f)
         # up-down-up: expand, project back, expand the residual, add
         up = self.up1(f)
         residual = self.up2(self.down(up) - f)

@@ -12,9 +12,10 @@ import csv
 import json
 import pickle
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, List, Optional
+from typing import Callable, Iterator, List, Optional
 
 import numpy as np
 import torch
@@ -142,8 +143,30 @@ def load_model(path) -> Model:
     return model
 
 
+@contextmanager
+def running_statistics_kept(network: torch.nn.Module) -> Iterator[None]:
+    """Within it the batch norms of ``network`` still normalise by the batch's statistics
+    in training mode but leave their running statistics (those used in evaluation) as
+    they are (momentum 0)."""
+    norms = [m for m in network.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    momenta = [m.momentum for m in norms]
+    for m in norms:
+        m.momentum = 0.0
+    try:
+        yield
+    finally:
+        for m, momentum in zip(norms, momenta):
+            m.momentum = momentum
+
+
 class Trainer:
-    """Alternating generator/discriminator updates on a :class:`PatchSet`."""
+    """Alternating generator/discriminator updates on a :class:`PatchSet`.
+
+    The generator's batch-norm running statistics are those of P1 alone: a completion
+    feeds the generator P1-sized inputs only, and the coarser scales' features have other
+    statistics (their points are sparser), so running statistics averaged over all three
+    scales normalise P1 wrongly in evaluation (docs/LEARNED.md, "Batch-norm statistics").
+    In training mode every scale is still normalised by its own batch's statistics."""
 
     def __init__(self, model: Model, patches: PatchSet):
         if patches.complete.shape[1] != model.train.patch_points:
@@ -176,7 +199,9 @@ class Trainer:
                 group["lr"] = self.learning_rate()
         m.generator.train()
         m.discriminator.train()
-        outputs = [m.generator(x) for x in inputs]
+        outputs = [m.generator(inputs[0])]
+        with running_statistics_kept(m.generator):
+            outputs += [m.generator(x) for x in inputs[1:]]
         rec = reconstruction_loss(outputs, truths, t.scale_weighting)
         gen = sum(0.5 * (m.discriminator(o) - 1).square().mean() for o in outputs)
         self.opt_g.zero_grad()
