@@ -7,6 +7,7 @@ spot and fandisk, for two completion models (default: the shipped MU-GAN and SU-
     python scripts/learn_diagnosis.py split       # one 128-point part, the united parts, one pass
     python scripts/learn_diagnosis.py precision   # off-surface error and coverage of the united output
     python scripts/learn_diagnosis.py keep        # ways of returning the completion (docs/LEARNED.md, "What the completion returns")
+    python scripts/learn_diagnosis.py batchnorm   # validation P1 CD with batch-norm statistics re-estimated per scale
 
 Run from the repository root with the learn extra installed; one torch thread.
 """
@@ -14,6 +15,7 @@ Run from the repository root with the learn extra installed; one torch thread.
 from __future__ import annotations
 
 import argparse
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +65,40 @@ def scales(models: Path, nets: dict) -> None:
         print(f"{name}: CD x 10^3 P1 {1e3 * sums[0]:.3f}  P2 {1e3 * sums[1]:.3f}  P3 {1e3 * sums[2]:.3f}")
 
 
+def batch_norm_statistics(models: Path, nets: dict) -> None:
+    """Validation P1 CD (the 66 patches of the training recipe, fixed inputs) of each model
+    as it is and with its batch norms' running statistics re-estimated from 60 training
+    batches of P1 alone, and of P2 alone: how much of P1's error is statistics of the wrong scale."""
+    from holefill_rs.learn.cli import TRAIN_MODELS
+    from holefill_rs.learn.data import mesh_files, training_and_validation
+
+    training, validation, _ = training_and_validation(mesh_files(models, TRAIN_MODELS), 36, 150, 20, 256, 0)
+    inputs, truths = training_batch(validation, np.arange(min(len(validation.complete), 64)), np.random.default_rng(12345))
+
+    def validation_p1(generator) -> float:
+        generator.eval()
+        with torch.no_grad():
+            return 1e3 * float(chamfer_distance(generator(torch.from_numpy(inputs[0])), torch.from_numpy(truths[0])).mean())
+
+    def re_estimated(generator, scale: int):
+        generator = copy.deepcopy(generator)
+        for m in generator.modules():
+            if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
+                m.reset_running_stats()
+                m.momentum = None   # the plain mean over the batches
+        generator.train()
+        rng = np.random.default_rng(99)
+        with torch.no_grad():
+            for _ in range(60):
+                batch, _ = training_batch(training, rng.choice(len(training.complete), 8, replace=False), rng)
+                generator(torch.from_numpy(batch[scale]))
+        return generator
+
+    for name, net in nets.items():
+        print(f"{name}: validation P1 CD x 10^3 as trained {validation_p1(net.generator):.3f}, statistics of P1 "
+              f"{validation_p1(re_estimated(net.generator, 0)):.3f}, of P2 {validation_p1(re_estimated(net.generator, 1)):.3f}")
+
+
 def merged_scales(points: np.ndarray, net, seed: int = 0) -> np.ndarray:
     """The paper's test-time merge: P1 = ``points``, P2 and P3 random halves; P1's output and
     the points of P2's and P3's outputs farther than the input's spacing from every input point."""
@@ -96,7 +132,7 @@ def one_pass(points: np.ndarray, net) -> np.ndarray:
 def main() -> None:
     """Runs one of the measurements and prints its means."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("what", choices=["scales", "merge", "split", "precision", "keep"])
+    parser.add_argument("what", choices=["scales", "merge", "split", "precision", "keep", "batchnorm"])
     parser.add_argument("--models", type=Path, default=Path("../shared/data/models"))
     parser.add_argument("--surfaces", type=lambda text: tuple(text.split(",")), default=HELD_OUT,
                         help=f"keep: the models to cut patches from (default {','.join(HELD_OUT)})")
@@ -111,6 +147,9 @@ def main() -> None:
     add = lambda key, value: results.setdefault(key, []).append(value)  # noqa: E731
     if args.what == "scales":
         scales(args.models, nets)
+        return
+    if args.what == "batchnorm":
+        batch_norm_statistics(args.models, nets)
         return
     if args.what == "merge":   # 5 patches per model and ratio, the table's three input sizes
         for ratio, complete, holed, _ in held_out_patches(args.models, (0.03, 0.05, 0.10, 0.15), 5, rng):

@@ -93,20 +93,22 @@ def _mesh_fill(vertices, faces, centre, radius, points, reach, count, rng) -> Op
     return _crop(sample_surface(fv, ff, 100_000, rng), points, reach, count, rng)
 
 
-def _models():
+def _models(mugan: Optional[Path] = None):
+    """The MU-GAN (the shipped model, or ``mugan``) and the shipped SU-GAN ablation (None if absent)."""
     from ..learn.complete import default_model
     from ..learn.train import load_model
 
     su_path = Path(__file__).resolve().parents[1] / "learn" / "sugan.pt"  # holefill_rs/learn/
-    return default_model(), (load_model(su_path) if su_path.exists() else None)
+    return (load_model(mugan) if mugan else default_model()), (load_model(su_path) if su_path.exists() else None)
 
 
 def run(models_dir: Path, patches: int = 5, seed: int = 0, log: Callable[[str], None] = print,
-        held_out=HELD_OUT, missing=MISSING, methods=METHODS) -> Dict:
+        held_out=HELD_OUT, missing=MISSING, methods=METHODS, mugan: Optional[Path] = None) -> Dict:
     """Measures ``methods`` on ``patches`` patches per held-out model and missing ratio. The
     patches, holes and inputs depend only on ``seed``, ``held_out`` and ``missing`` (the
     sampling of the Poisson and mesh-fill surfaces draws from a second generator), so runs
-    of different ``methods`` measure the same patches and can be merged."""
+    of different ``methods`` measure the same patches and can be merged. ``mugan``: a model
+    file measured as the MU-GAN row instead of the shipped one (a candidate)."""
     import holefill_rs as hf
     from ..learn.complete import complete_patch
     from ..learn.data import hole_mask, normalise, patches_of_surface, sample_surface
@@ -114,7 +116,7 @@ def run(models_dir: Path, patches: int = 5, seed: int = 0, log: Callable[[str], 
     import torch
 
     torch.set_num_threads(1)  # on the shared 2-core machine more threads are many times slower
-    mu, su = _models()
+    mu, su = _models(mugan)
     rng = np.random.default_rng(seed)
     sampling = np.random.default_rng(seed + 1)
     results: Dict = {}
@@ -264,6 +266,8 @@ def main() -> None:
     parser.add_argument("--missing", default=",".join(map(str, MISSING)), help="with --json: these missing ratios")
     parser.add_argument("--methods", default=",".join(METHODS),
                         help="with --json: only these rows (comma-separated; default all)")
+    parser.add_argument("--mugan", metavar="MODEL.pt", help="with --json: measure this model as the MU-GAN row "
+                        "(default: the shipped one)")
     parser.add_argument("--from-json", nargs="+", help="write the section from these measurements")
     args = parser.parse_args()
     unknown = set(m.strip() for m in args.methods.split(",")) - set(METHODS)
@@ -272,7 +276,8 @@ def main() -> None:
     if args.json:
         results = run(Path(args.models), patches=args.patches, seed=args.seed, held_out=tuple(args.held_out.split(",")),
                       missing=tuple(float(m) for m in args.missing.split(",")),
-                      methods=tuple(m.strip() for m in args.methods.split(",")))
+                      methods=tuple(m.strip() for m in args.methods.split(",")),
+                      mugan=Path(args.mugan) if args.mugan else None)
         Path(args.json).write_text(json.dumps([[list(k), v] for k, v in results.items()]))
         return
     results = None

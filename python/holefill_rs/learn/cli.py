@@ -105,10 +105,9 @@ def cmd_points(args, console) -> int:
 def cmd_train(args, console) -> int:
     """``holefill learn train --data DIR --out MODEL.pt [...]``."""
     learn = _learn()
-    import numpy as np
     import torch
 
-    from .data import make_patch_set, mesh_files, training_surfaces
+    from .data import mesh_files, training_and_validation
 
     for name in ("points", "iterations", "batch_size", "patches", "lr_halving_every", "threads"):
         if getattr(args, name) <= 0:
@@ -121,19 +120,8 @@ def cmd_train(args, console) -> int:
     files = mesh_files(Path(args.data), only)
     start = time.perf_counter()
     with console.stage("making patches", 1, 2):
-        surfaces = list(training_surfaces(files, args.generated, args.seed))
-        meshes = [s for s in surfaces if not s[0].startswith("generated-")]
-        shapes = [s for s in surfaces if s[0].startswith("generated-")]
-        patches = make_patch_set(meshes, args.patches, args.points, args.seed)
-        if shapes:
-            extra = make_patch_set(shapes, args.patches_generated, args.points, args.seed + 2)
-            patches = type(patches)(np.concatenate([patches.complete, extra.complete]),
-                                    np.concatenate([patches.missing, extra.missing]), patches.source + extra.source)
-        order = np.random.default_rng(args.seed).permutation(len(patches.complete))
-        cut = max(len(order) // 20, 1)
-        pick = lambda idx: type(patches)(patches.complete[idx], patches.missing[idx],  # noqa: E731
-                                         [patches.source[i] for i in idx])
-        validation, training = pick(order[:cut]), pick(order[cut:])
+        training, validation, shapes = training_and_validation(files, args.generated, args.patches,
+                                                               args.patches_generated, args.points, args.seed)
     data_minutes = (time.perf_counter() - start) / 60
     config = learn.TrainConfig(patch_points=args.points, scales=args.scales, scale_weighting=args.scale_weighting,
                                init=args.init, batch_size=args.batch_size,
@@ -148,7 +136,7 @@ def cmd_train(args, console) -> int:
     model.generator.to(device)
     model.discriminator.to(device)
     console.info(f"{len(training.complete)} training and {len(validation.complete)} validation patches of "
-                 f"{args.points} points from {len(files)} mesh(es) and {len(shapes)} generated shape(s); "
+                 f"{args.points} points from {len(files)} mesh(es) and {shapes} generated shape(s); "
                  f"training {'MU-GAN' if args.scales == 3 else 'SU-GAN'} on {device}")
     with console.stage("training", 2, 2):
         learn.train_model(model, training, validation, curve_path=Path(args.curve) if args.curve else None,

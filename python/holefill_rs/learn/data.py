@@ -184,6 +184,26 @@ def training_surfaces(files: Sequence[Path], generated: int, seed: int):
         yield f"generated-{kind}-{k}", vertices, faces
 
 
+def training_and_validation(files: Sequence[Path], generated: int, patches_per_mesh: int, patches_per_shape: int,
+                            n: int, seed: int) -> Tuple[PatchSet, PatchSet, int]:
+    """The patches of a training run (``holefill learn train``): ``patches_per_mesh`` from
+    each mesh file and ``patches_per_shape`` from each of ``generated`` generated shapes,
+    of ``n`` points, split at random into training and validation (a twentieth):
+    ``(training, validation, generated shapes used)``."""
+    surfaces = list(training_surfaces(files, generated, seed))
+    meshes = [s for s in surfaces if not s[0].startswith("generated-")]
+    shapes = [s for s in surfaces if s[0].startswith("generated-")]
+    patches = make_patch_set(meshes, patches_per_mesh, n, seed)
+    if shapes:
+        extra = make_patch_set(shapes, patches_per_shape, n, seed + 2)
+        patches = PatchSet(np.concatenate([patches.complete, extra.complete]),
+                           np.concatenate([patches.missing, extra.missing]), patches.source + extra.source)
+    order = np.random.default_rng(seed).permutation(len(patches.complete))
+    cut = max(len(order) // 20, 1)
+    pick = lambda idx: PatchSet(patches.complete[idx], patches.missing[idx], [patches.source[i] for i in idx])  # noqa: E731
+    return pick(order[cut:]), pick(order[:cut]), len(shapes)
+
+
 def random_rotations(count: int, rng: np.random.Generator) -> np.ndarray:
     """``count`` uniformly random rotation matrices (QR of Gaussian matrices)."""
     q, r = np.linalg.qr(rng.standard_normal((count, 3, 3)))
