@@ -23,6 +23,22 @@ pub struct View {
 /// with a margin, each face is flat-shaded in its `face_colors` entry by a light over the
 /// camera's shoulder (two-sided, so faces of either orientation are lit), and the nearest
 /// face wins each pixel. Each pixel averages a 2×2 grid of samples.
+///
+/// ```
+/// use holefill::{render_faces, Mesh, View};
+/// // a unit square of two red triangles, seen from above
+/// let mesh = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+///     vec![[0, 1, 2], [0, 2, 3]],
+/// ).unwrap();
+/// let view = View { width: 32, height: 32, elevation: 90.0, azimuth: 0.0 };
+/// let picture = render_faces(&mesh, &[[255, 0, 0]; 2], view).unwrap();
+/// assert_eq!(picture.len(), 32 * 32 * 3);
+/// let pixel = |x: usize, y: usize| picture[3 * (32 * y + x)..3 * (32 * y + x) + 3].to_vec();
+/// assert_eq!(pixel(0, 0), [255, 255, 255]); // the white ground in the margin
+/// let inside = pixel(16, 8); // off both diagonals of the square
+/// assert!(inside[0] > 0 && inside[0] < 255 && inside[1] == 0 && inside[2] == 0); // red, shaded
+/// ```
 pub fn render_faces(mesh: &Mesh, face_colors: &[[u8; 3]], view: View) -> Result<Vec<u8>> {
     if face_colors.len() != mesh.triangles.len() {
         return Err(Error::InvalidOption {
