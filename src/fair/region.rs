@@ -65,6 +65,10 @@ impl Region {
                     "fairing: the hole does not belong to this mesh",
                 ));
             }
+        }
+        // nothing to solve for (a patch without new vertices, such as a 3-edge hole's
+        // triangle): every caller stops there, so the zone and the rings are not gathered
+        if rings > 0 && n_free > 0 {
             let mut index: HashMap<u32, u32> = patch
                 .boundary
                 .iter()
