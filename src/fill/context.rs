@@ -134,20 +134,26 @@ impl<'a> Context<'a> {
         };
         // a cancelled fill skips the rest (fill_impl then stops: crate::cancel)
         let cancel = crate::cancel::current().unwrap_or_default();
-        let pierced = holes
-            .par_iter()
-            .filter(|_| !cancel.is_cancelled())
-            .filter_map(|h| {
-                pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
-                    .map(|p| (h.half_edges[0], p))
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .collect();
+        // the loops' adjacency (one pass over the mesh) is built beside the pierced-loop tests
+        let (adjacency, pierced) = rayon::join(
+            || LoopAdjacency::new(mesh, holes),
+            || {
+                holes
+                    .par_iter()
+                    .filter(|_| !cancel.is_cancelled())
+                    .filter_map(|h| {
+                        pierced_loop(&index, &face_component, &component_faces, h, options.fill_pierced_loops)
+                            .map(|p| (h.half_edges[0], p))
+                    })
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .collect()
+            },
+        );
         Context {
             he,
             index,
-            adjacency: LoopAdjacency::new(mesh, holes),
+            adjacency,
             face_component,
             pierced,
         }

@@ -461,7 +461,7 @@ struct View<'a> {
 
 impl<'a> View<'a> {
     /// The face index and the position check need only the mesh: they run beside the
-    /// half-edge view.
+    /// half-edge view and each other.
     fn build(mesh: &'a Mesh, check_positions: bool) -> Result<View<'a>> {
         let (view, (index, shares_positions)) = rayon::join(
             || {
@@ -471,8 +471,10 @@ impl<'a> View<'a> {
                 })
             },
             || {
-                let index = TriangleIndex::new(&mesh.positions, &mesh.triangles);
-                (index, check_positions.then(|| shares_positions(&mesh.positions)))
+                rayon::join(
+                    || TriangleIndex::new(&mesh.positions, &mesh.triangles),
+                    || check_positions.then(|| shares_positions(&mesh.positions)),
+                )
             },
         );
         let (he, holes) = view?;

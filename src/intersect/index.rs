@@ -1,6 +1,7 @@
 //! [`TriangleIndex`]: the faces of a whole mesh in a linear bounding-volume hierarchy.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::bvh::Aabb;
 
@@ -52,10 +53,14 @@ impl FaceTree {
     /// Indexes faces `0..n` by their boxes, `face_box(f)` (`None` leaves face `f` out, as
     /// does an empty box). The boxes are computed again where they are needed, three times
     /// each, rather than kept: for a large mesh their array would be larger than the whole
-    /// index (48 bytes a face).
-    fn build(n: usize, face_box: impl Fn(usize) -> Option<Aabb>) -> FaceTree {
+    /// index (48 bytes a face). The passes over the faces run in parallel (rayon); the tree
+    /// is the same for any thread count (the keys are distinct, box unions exact).
+    fn build(n: usize, face_box: impl Fn(usize) -> Option<Aabb> + Sync) -> FaceTree {
         let indexed_box = |f: usize| face_box(f).filter(|b| b.min.x <= b.max.x);
-        let bounds = (0..n).filter_map(indexed_box).fold(Aabb::EMPTY, |a, b| a.union(&b));
+        let bounds = (0..n)
+            .into_par_iter()
+            .filter_map(indexed_box)
+            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         let extent = bounds.max - bounds.min;
         let cells = (1u32 << MORTON_BITS) as f64;
         let scale = DVec3::from_array(
@@ -66,6 +71,7 @@ impl FaceTree {
         let top = DVec3::splat(cells - 1.0);
         // (code, face) in one word, so the sort is deterministic and cheap
         let mut keys: Vec<u64> = (0..n)
+            .into_par_iter()
             .filter_map(|f| indexed_box(f).map(|b| (f, b)))
             .map(|(f, b)| {
                 // clamped as floats (NaN goes to 0), so the casts are plain truncations
@@ -78,11 +84,12 @@ impl FaceTree {
                 code << 32 | f as u64
             })
             .collect();
-        keys.sort_unstable();
-        let faces: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+        keys.par_sort_unstable();
+        let faces: Vec<u32> = keys.par_iter().map(|&k| k as u32).collect();
+        drop(keys);
         let mut levels = Vec::new();
         let mut level: Vec<Aabb> = faces
-            .chunks(LEAF_FACES)
+            .par_chunks(LEAF_FACES)
             .map(|leaf| {
                 leaf.iter()
                     .filter_map(|&f| indexed_box(f as usize))
