@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::energies::polyharmonic;
-use super::region::{vertex_areas, Region};
+use super::region::{vertex_areas, zone_around, Region};
 use super::Fairing;
 use crate::holes::Hole;
 use crate::mesh::HalfEdgeMesh;
@@ -57,13 +57,14 @@ fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
 /// continues the noise, overshoots, and predicts the zone worse than the thin plate. A
 /// patch without new vertices, or a hole without mesh around it to predict, gets the
 /// triharmonic one (a zone width with no mesh vertex in it has no say); a solve that fails
-/// is [`Declined`].
+/// is [`Declined`]. The zone of each width is found once for both energies.
 pub fn choose_fairing(mesh: &HalfEdgeMesh, hole: &Hole, patch: &Patch) -> Result<Fairing, Declined> {
     let radius = patch_radius(mesh, patch);
     'widths: for share in CHOICE_ZONE_SHARES {
+        let zone = zone_around(mesh, hole, share * radius)?;
         let mut errors = [0.0; 2];
         for (error, (order, rings)) in errors.iter_mut().zip([(3, 2), (2, 1)]) {
-            let region = Region::new(mesh, hole, patch, rings, share * radius)?;
+            let region = Region::new(mesh, hole, patch, rings, &zone)?;
             if region.n_free == 0 {
                 return Ok(Fairing::Triharmonic);
             }

@@ -81,7 +81,7 @@ pub fn inflate_patch(
             "inflation: the direction or a height is not usable",
         ));
     }
-    let region = Region::new(mesh, hole, patch, usize::from(energy == Fairing::Biharmonic), 0.0)?;
+    let region = Region::new(mesh, hole, patch, usize::from(energy == Fairing::Biharmonic), &[])?;
     if region.n_free == 0 {
         return Err(Declined::new("inflation: the patch has no new vertex to move"));
     }

@@ -205,7 +205,7 @@ pub fn fair_patch(
         Fairing::Triharmonic => 2,
         _ => 0,
     };
-    let mut region = Region::new(mesh, hole, patch, rings, 0.0)?;
+    let mut region = Region::new(mesh, hole, patch, rings, &[])?;
     if region.n_free == 0 {
         return Ok(patch.clone());
     }

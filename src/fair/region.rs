@@ -26,14 +26,14 @@ pub(super) struct Region {
 }
 
 impl Region {
-    /// The patch with the mesh vertices within `zone_radius` of the loop (along mesh
-    /// edges) as its zone, and `rings` rings of mesh faces around the loop and the zone.
+    /// The patch with the mesh vertices `zone` (those of [`zone_around`] the loop) as its
+    /// zone, and `rings` rings of mesh faces around the loop and the zone.
     pub(super) fn new(
         mesh: &HalfEdgeMesh,
         hole: &Hole,
         patch: &Patch,
         rings: usize,
-        zone_radius: f64,
+        zone: &[u32],
     ) -> Result<Region, Declined> {
         patch.check_belongs_to(mesh, hole, "fairing")?;
         let nb = patch.boundary.len();
@@ -59,21 +59,14 @@ impl Region {
         let mut complete = vec![true; nv];
         let mut n_zone = 0;
         if rings > 0 {
-            let nh = mesh.n_half_edges() as u32;
-            if hole.half_edges.iter().any(|&h| h >= nh) {
-                return Err(Declined::new(
-                    "fairing: the hole does not belong to this mesh",
-                ));
-            }
+            let loop_vertices = loop_vertices(mesh, hole)?;
             let mut index: HashMap<u32, u32> = patch
                 .boundary
                 .iter()
                 .enumerate()
                 .map(|(i, &v)| (v, i as u32))
                 .collect();
-            let loop_vertices: Vec<u32> = hole.half_edges.iter().map(|&h| mesh.origin(h)).collect();
-            let zone = vertices_within(mesh, &loop_vertices, zone_radius);
-            for &v in &zone {
+            for &v in zone {
                 index.entry(mesh.original_vertex(v)).or_insert_with(|| {
                     points.push(mesh.position(v));
                     complete.push(true);
@@ -83,7 +76,7 @@ impl Region {
             n_zone = points.len() - nv;
             // faces around the loop and the zone, then around the vertices of those
             // faces, ...
-            let mut centres: Vec<u32> = loop_vertices.iter().chain(&zone).copied().collect();
+            let mut centres: Vec<u32> = loop_vertices.iter().chain(zone).copied().collect();
             let mut visited: HashSet<u32> = centres.iter().copied().collect();
             let mut faces: Vec<u32> = Vec::new();
             for ring in 0..rings {
@@ -141,6 +134,24 @@ impl Region {
     pub(super) fn is_free(&self, v: u32) -> bool {
         (v as usize) >= self.n_loop && (v as usize) < self.n_loop + self.n_free
     }
+}
+
+/// The origins of the hole's half-edges in `mesh`, or [`Declined`] where the hole is not
+/// one of this mesh's.
+fn loop_vertices(mesh: &HalfEdgeMesh, hole: &Hole) -> Result<Vec<u32>, Declined> {
+    let nh = mesh.n_half_edges() as u32;
+    if hole.half_edges.iter().any(|&h| h >= nh) {
+        return Err(Declined::new(
+            "fairing: the hole does not belong to this mesh",
+        ));
+    }
+    Ok(hole.half_edges.iter().map(|&h| mesh.origin(h)).collect())
+}
+
+/// The mesh vertices off the loop of `hole` within `radius` of it along mesh edges,
+/// nearest first: the zone of a [`Region`].
+pub(super) fn zone_around(mesh: &HalfEdgeMesh, hole: &Hole, radius: f64) -> Result<Vec<u32>, Declined> {
+    Ok(vertices_within(mesh, &loop_vertices(mesh, hole)?, radius))
 }
 
 /// The mesh vertices other than `sources` within `radius` of them along mesh edges
