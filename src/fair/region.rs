@@ -58,20 +58,14 @@ impl Region {
         let mut triangles = patch.triangles.clone();
         let mut complete = vec![true; nv];
         let mut n_zone = 0;
-        if rings > 0 {
-            let loop_vertices = loop_vertices(mesh, hole)?;
-            // nothing to solve for (a patch without new vertices, such as a 3-edge hole's
-            // triangle): every caller stops there, so the zone and the rings are not gathered
-            if n_free == 0 {
-                return Ok(Region {
-                    points,
-                    triangles,
-                    n_loop: nb,
-                    n_free,
-                    n_zone,
-                    complete,
-                });
-            }
+        let loop_vertices = if rings > 0 {
+            loop_vertices(mesh, hole)?
+        } else {
+            Vec::new()
+        };
+        // nothing to solve for (a patch without new vertices, such as a 3-edge hole's
+        // triangle): every caller stops there, so the zone and the rings are not gathered
+        if rings > 0 && n_free > 0 {
             let mut index: HashMap<u32, u32> = patch
                 .boundary
                 .iter()
