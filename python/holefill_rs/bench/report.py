@@ -472,7 +472,29 @@ def write_report(path: Path, *, rows: List[dict], scaling: List[dict], names: Li
         for name, why in skipped.items():
             add(f"- {name}: {why}")
         add("")
+    L.extend(kept_sections(path.read_text(encoding="utf-8") if path.exists() else ""))
     path.write_text("\n".join(L) + "\n")
+
+
+# a section of the report with this in its heading is written by hand (measurements made
+# outside the benchmark's run, dated) and outlives the next run
+KEPT_HEADING = "measurements outside `make bench`"
+
+
+def kept_sections(old: str) -> List[str]:
+    """The lines of every section of the report text ``old`` whose ``## `` heading holds
+    ``KEPT_HEADING``, from its heading to the next ``## `` heading, in their order: the
+    hand-written sections that :func:`write_report` carries over into the new report."""
+    kept: List[str] = []
+    keeping = False
+    for line in old.splitlines():
+        if line.startswith("## "):
+            keeping = KEPT_HEADING in line
+        if keeping:
+            kept.append(line)
+    if kept and kept[-1] != "":
+        kept.append("")
+    return kept
 
 
 def _cache_line(cut: List[dict], cached: Sequence[dict]) -> str:
