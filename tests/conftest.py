@@ -9,6 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# the helper module of the io tests gets pytest's assertion messages too
+pytest.register_assert_rewrite("mesh_files")
+
 SHARED_MODELS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "models"
 
 

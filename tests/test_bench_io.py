@@ -4,7 +4,7 @@ measured by `make bench`; here only that every cell is filled and the table is c
 from __future__ import annotations
 
 from holefill_rs.bench import io_speed as bench_io
-from test_io import icosahedron
+from mesh_files import icosahedron
 
 
 def test_run_io_fills_every_format_for_holefill():
