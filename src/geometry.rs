@@ -44,6 +44,16 @@ impl Plane {
 /// Least-squares plane of a closed polygon: through the centroid, with the normal of the
 /// smallest principal axis, oriented so that the polygon winds counter-clockwise around it
 /// (when the polygon has a winding; the Newell normal decides the sign).
+///
+/// ```
+/// use glam::DVec3;
+/// use holefill::geometry::fit_plane;
+/// // a square in the plane z = 2, counter-clockwise seen from +z
+/// let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]].map(|[x, y]| DVec3::new(x, y, 2.0));
+/// let plane = fit_plane(&square);
+/// assert!((plane.normal - DVec3::Z).length() < 1e-12);
+/// assert!((plane.point - DVec3::new(0.5, 0.5, 2.0)).length() < 1e-12);
+/// ```
 pub fn fit_plane(points: &[DVec3]) -> Plane {
     let n = points.len().max(1) as f64;
     let centroid = points.iter().copied().sum::<DVec3>() / n;
@@ -72,6 +82,14 @@ pub fn fit_plane(points: &[DVec3]) -> Plane {
 }
 
 /// Newell's area-weighted normal of a closed polygon (twice the vector area).
+///
+/// ```
+/// use glam::DVec3;
+/// use holefill::geometry::newell_normal;
+/// // the unit square, counter-clockwise seen from +z: twice its area along +z
+/// let square = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+/// assert_eq!(newell_normal(&square), DVec3::new(0.0, 0.0, 2.0));
+/// ```
 pub fn newell_normal(points: &[DVec3]) -> DVec3 {
     let mut n = DVec3::ZERO;
     for i in 0..points.len() {
@@ -83,6 +101,15 @@ pub fn newell_normal(points: &[DVec3]) -> DVec3 {
 }
 
 /// Signed area of a closed 2-D polygon (positive when counter-clockwise).
+///
+/// ```
+/// use glam::DVec2;
+/// use holefill::geometry::signed_area;
+/// let mut square = vec![DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y];
+/// assert_eq!(signed_area(&square), 1.0);
+/// square.reverse();
+/// assert_eq!(signed_area(&square), -1.0);
+/// ```
 pub fn signed_area(poly: &[DVec2]) -> f64 {
     let mut s = 0.0;
     for i in 0..poly.len() {
@@ -103,6 +130,15 @@ fn on_segment(a: DVec2, b: DVec2, p: DVec2) -> bool {
 }
 
 /// Whether the closed segments `ab` and `cd` share a point.
+///
+/// ```
+/// use glam::DVec2;
+/// use holefill::geometry::segments_intersect;
+/// // the diagonals of the unit square cross; touching at an end counts too
+/// assert!(segments_intersect(DVec2::ZERO, DVec2::ONE, DVec2::X, DVec2::Y));
+/// assert!(segments_intersect(DVec2::ZERO, DVec2::X, DVec2::X, DVec2::ONE));
+/// assert!(!segments_intersect(DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::ONE));
+/// ```
 pub fn segments_intersect(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
     if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
@@ -119,6 +155,14 @@ pub fn segments_intersect(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 ///
 /// A sweep along x keeps only the edges whose x-range overlaps, so typical loops cost
 /// O(n log n) rather than O(n²).
+///
+/// ```
+/// use glam::DVec2;
+/// use holefill::geometry::is_simple_polygon;
+/// assert!(is_simple_polygon(&[DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y]));
+/// // a bow tie: its first and third edges cross
+/// assert!(!is_simple_polygon(&[DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::ONE]));
+/// ```
 pub fn is_simple_polygon(poly: &[DVec2]) -> bool {
     let n = poly.len();
     if n < 3 {

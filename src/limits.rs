@@ -38,6 +38,13 @@ pub fn largest_hole_reason(edges: usize) -> String {
 }
 
 /// Bytes of a size written as `123`, `512K`, `1.5G`, `2T` (powers of 1024).
+///
+/// ```
+/// use holefill::limits::parse_size;
+/// assert_eq!(parse_size("512K").unwrap(), 512 * 1024);
+/// assert_eq!(parse_size("1.5G").unwrap(), 3 << 29);
+/// assert!(parse_size("lots").is_err());
+/// ```
 pub fn parse_size(text: &str) -> Result<u64> {
     let t = text.trim();
     let (number, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {

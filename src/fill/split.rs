@@ -372,6 +372,28 @@ fn ccw_angle(normal: DVec3, from: DVec3, to: DVec3) -> f64 {
 /// queue updated only at the ends of each cut, and whole-rest planarity is checked again
 /// only after the rest shrank by a quarter, so the work stays near-linear in the loop
 /// length. Declines when the minimum-weight triangulation of the last rest fails.
+///
+/// ```
+/// use holefill::{detect_holes, fill::split, HalfEdgeMesh, Mesh, NonManifoldPolicy};
+/// // a unit cube without its top (z = 1) and front (y = 0) faces: one loop of six edges
+/// // over two planes, cut into the two squares
+/// let mesh = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0],
+///          [0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [1.0, 1.0, 1.0]],
+///     vec![[0, 2, 3], [0, 3, 1], [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]],
+/// ).unwrap();
+/// let he = HalfEdgeMesh::build(&mesh, NonManifoldPolicy::Reject).unwrap();
+/// let hole = &detect_holes(&he)[0];
+/// assert_eq!(hole.edge_count(), 6);
+/// let patch = split(&he, hole).unwrap();
+/// let point = |i: u32| mesh.positions[patch.boundary[i as usize] as usize];
+/// for t in &patch.triangles {
+///     let on_top = t.iter().all(|&i| point(i)[2] == 1.0);
+///     let on_front = t.iter().all(|&i| point(i)[1] == 0.0);
+///     assert!(on_top || on_front, "each triangle lies on one of the two planes");
+/// }
+/// assert!(patch.interior.is_empty() && patch.triangles.len() == 4);
+/// ```
 pub fn split(mesh: &HalfEdgeMesh, hole: &Hole) -> Result<Patch, Declined> {
     let triangles: Vec<[u32; 3]> = (0..mesh.n_faces() as u32)
         .map(|f| mesh.face_vertices(f).map(|v| mesh.original_vertex(v)))

@@ -7,6 +7,17 @@ use super::predicates::{drop_axis, orient2d_sign, orient3d_sign, point_in_triang
 
 /// Whether the closed segment `pq` meets the closed triangle `t` (exact). A degenerate
 /// (zero-area) triangle meets nothing: degenerate triangles are caught elsewhere.
+///
+/// ```
+/// use glam::DVec3;
+/// use holefill::intersect::segment_meets_triangle;
+/// let t = [DVec3::ZERO, DVec3::X, DVec3::Y];
+/// let (below, above) = (DVec3::new(0.2, 0.2, -1.0), DVec3::new(0.2, 0.2, 1.0));
+/// assert!(segment_meets_triangle(below, above, t));
+/// // ending on the triangle counts (closed segment), stopping short does not
+/// assert!(segment_meets_triangle(below, DVec3::new(0.2, 0.2, 0.0), t));
+/// assert!(!segment_meets_triangle(below, DVec3::new(0.2, 0.2, -0.5), t));
+/// ```
 pub fn segment_meets_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
     let [a, b, c] = t;
     let s1 = orient3d_sign(a, b, c, p);
@@ -37,6 +48,17 @@ pub fn segment_meets_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
 }
 
 /// Whether two closed triangles with no vertex in common share a point (exact).
+///
+/// ```
+/// use glam::DVec3;
+/// use holefill::intersect::triangles_intersect;
+/// let flat = [DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0)];
+/// // a triangle standing through the flat one, and the same lifted above it
+/// let standing = [DVec3::new(0.5, 0.5, -1.0), DVec3::new(0.5, 0.5, 1.0), DVec3::new(3.0, 3.0, 1.0)];
+/// let above = standing.map(|p| p + DVec3::Z * 2.0);
+/// assert!(triangles_intersect(flat, standing));
+/// assert!(!triangles_intersect(flat, above));
+/// ```
 pub fn triangles_intersect(p: [DVec3; 3], q: [DVec3; 3]) -> bool {
     // early out: all of one triangle strictly on one side of the other's plane
     let side = |t: &[DVec3; 3], u: &[DVec3; 3]| {

@@ -178,6 +178,14 @@ fn fail<T>(reason: impl Into<String>) -> Result<T> {
 
 /// Reads a mesh and its attributes from `data` in `format`. Errors are the reason alone
 /// (`file is truncated (...)`); [`read_mesh`] adds the file name.
+///
+/// ```
+/// use holefill::io::{read_mesh_from_bytes, Format};
+/// let file = read_mesh_from_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", Format::Obj).unwrap();
+/// assert_eq!(file.mesh.triangles, vec![[0, 1, 2]]);
+/// let err = read_mesh_from_bytes(b"v 0 0 0\nf 1 2 3\n", Format::Obj).unwrap_err();
+/// assert!(!err.to_string().is_empty());
+/// ```
 pub fn read_mesh_from_bytes(data: &[u8], format: Format) -> Result<MeshFile> {
     if data.iter().all(|b| b.is_ascii_whitespace()) {
         return fail("file is empty");
@@ -262,6 +270,17 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
 /// that they read back bit for bit (PLY keeps each property's type; STL stores float32, as
 /// the format requires). Attributes a format cannot hold are not written (STL holds none;
 /// OBJ holds colours, normals and texture coordinates; OFF colours and normals).
+///
+/// ```
+/// use holefill::io::{read_mesh_from_bytes, write_mesh_to_bytes, Format};
+/// use holefill::{Attributes, Mesh, MeshFile};
+/// let mesh = Mesh::new(vec![[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.3, 0.0]], vec![[0, 1, 2]]).unwrap();
+/// let file = MeshFile { mesh, attributes: Attributes::default() };
+/// for format in [Format::Obj, Format::Ply, Format::Off] {
+///     let bytes = write_mesh_to_bytes(&file, format, false).unwrap();
+///     assert_eq!(read_mesh_from_bytes(&bytes, format).unwrap(), file, "bit for bit");
+/// }
+/// ```
 pub fn write_mesh_to_bytes(file: &MeshFile, format: Format, ascii: bool) -> Result<Vec<u8>> {
     file.mesh.validate()?;
     file.attributes.check(file.mesh.positions.len(), file.mesh.triangles.len())?;
