@@ -94,7 +94,7 @@ fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
 /// patch without new vertices, or a hole without mesh around it to predict, gets the
 /// triharmonic one (a zone width with no mesh vertex in it has no say); a solve that fails
 /// is [`Declined`]. The zone of each width is found once for both energies, and a wide
-/// hole is bridged by a coarser patch than `patch` ([`CHOICE_RADIUS_EDGES`]).
+/// hole is bridged by a coarser patch than `patch` (edges of the radius over `CHOICE_RADIUS_EDGES`).
 pub fn choose_fairing(mesh: &HalfEdgeMesh, hole: &Hole, patch: &Patch) -> Result<Fairing, Declined> {
     let radius = patch_radius(mesh, patch);
     let patch = coarse_patch(mesh, hole, patch, radius);
