@@ -132,9 +132,9 @@ fn predict(
 /// patch without new vertices, or a hole without mesh around it to predict, gets the
 /// triharmonic one (a zone width with no mesh vertex in it has no say); a solve that fails
 /// is [`Declined`]. The zone of each width is found once for both energies, a wide hole is
-/// bridged by a coarser patch than `patch` ([`CHOICE_RADIUS_EDGES`]), and the two
-/// energies' solves of a width run beside each other (rayon's join: on a thread of the
-/// pool that is free, else one after the other; the same numbers either way).
+/// bridged by a coarser patch than `patch` (edges of the radius over `CHOICE_RADIUS_EDGES`),
+/// and the two energies' solves of a width run beside each other (rayon's join: on a thread
+/// of the pool that is free, else one after the other; the same numbers either way).
 pub fn choose_fairing(mesh: &HalfEdgeMesh, hole: &Hole, patch: &Patch) -> Result<Fairing, Declined> {
     let radius = patch_radius(mesh, patch);
     let patch = coarse_patch(mesh, hole, patch, radius);
