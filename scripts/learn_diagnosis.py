@@ -8,6 +8,8 @@ spot and fandisk, for two completion models (default: the shipped MU-GAN and SU-
     python scripts/learn_diagnosis.py precision   # off-surface error and coverage of the united output
     python scripts/learn_diagnosis.py keep        # ways of returning the completion (docs/LEARNED.md, "What the completion returns")
     python scripts/learn_diagnosis.py batchnorm   # validation P1 CD with batch-norm statistics re-estimated per scale
+    python scripts/learn_diagnosis.py regions --seeds 0,1,2 --json R.json
+                                                  # the benchmark's patches: CD split by region, passes swapped, paired bootstrap
 
 Run from the repository root with the learn extra installed; one torch thread.
 """
@@ -122,6 +124,102 @@ def kept_input(points: np.ndarray, dense: np.ndarray, factor: float) -> np.ndarr
     return np.concatenate([points, dense[far]])
 
 
+def benchmark_patches(models: Path, seed: int, patches: int = 5):
+    """``(name, ratio, label, complete, in_hole, subset)``: the patches, holes and inputs of
+    ``holefill_rs.bench.learn.run`` with ``seed`` (the same random draws in the same order;
+    the Poisson and mesh-fill rows draw from a second generator, so they do not shift them)."""
+    from holefill_rs.bench.learn import HELD_OUT as BENCH_HELD_OUT, INPUTS, MISSING, N
+
+    rng = np.random.default_rng(seed)
+    for name, v, f in held_out_surfaces(models, BENCH_HELD_OUT):
+        dense = sample_surface(v, f, 300_000, rng)
+        for ratio in MISSING:
+            for complete in patches_of_surface(dense, patches, N, rng):
+                in_hole = hole_mask(complete, ratio, rng)
+                subset = complete[~in_hole]
+                for label, div in INPUTS:
+                    subset = subset[rng.choice(len(subset), N // div, replace=False)]
+                    yield name, ratio, label, complete, in_hole, subset
+
+
+def swapped_passes(points: np.ndarray, local_net, parts_net) -> np.ndarray:
+    """``complete_patch`` with its local upsampling by ``local_net`` and its whole-patch
+    parts by ``parts_net`` (the same merge): which of the two passes makes a model's error."""
+    dense = upsample_locally(points, local_net)
+    whole = complete_in_parts(points, parts_net)
+    spacing = float(np.median(np.linalg.norm(dense[_core.k_nearest(dense, dense, 2)[:, 1]] - dense, axis=1)))
+    far = np.linalg.norm(dense[_core.k_nearest(dense, whole, 1)[:, 0]] - whole, axis=1) > complete_module.HOLE_SPACING * spacing
+    return np.concatenate([dense, whole[far]])
+
+
+def chamfer_by_region(out: np.ndarray, complete: np.ndarray, in_hole: np.ndarray) -> dict:
+    """The benchmark's CD of ``out`` against ``complete`` split into four terms that sum to
+    it: the output points' mean squared distance to the complete patch (precision) from
+    points whose nearest complete point is in the hole / outside it, and the complete
+    points' mean squared distance to the output (coverage) from hole / outside points."""
+    to_truth = np.linalg.norm(out - complete[_core.k_nearest(complete, out, 1)[:, 0]], axis=1) ** 2
+    out_in_hole = in_hole[_core.k_nearest(complete, out, 1)[:, 0]]
+    to_out = np.linalg.norm(complete - out[_core.k_nearest(out, complete, 1)[:, 0]], axis=1) ** 2
+    terms = {"precision hole": to_truth[out_in_hole].sum() / len(out), "precision given": to_truth[~out_in_hole].sum() / len(out),
+             "coverage hole": to_out[in_hole].sum() / len(complete), "coverage given": to_out[~in_hole].sum() / len(complete)}
+    terms["cd"] = sum(terms.values())
+    terms["points in hole"] = float(out_in_hole.sum())
+    return {k: float(v) for k, v in terms.items()}
+
+
+def paired_bootstrap(differences: np.ndarray, rng, draws: int = 10_000):
+    """The mean of ``differences`` and its 95 % percentile-bootstrap interval (patches resampled)."""
+    means = differences[rng.integers(len(differences), size=(draws, len(differences)))].mean(1)
+    return float(differences.mean()), float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def regions(models: Path, nets: dict, seeds, json_path) -> None:
+    """On the benchmark's patches for each of ``seeds``: the CD of the input, of each model's
+    completion and of the completions with the two passes swapped between the first two
+    models, split by region (:func:`chamfer_by_region`); prints per cell the means, the
+    paired MU-GAN - SU-GAN difference with its bootstrap interval, and per seed in how many
+    cells the first model is lower."""
+    import json
+
+    (a_name, a), (b_name, b) = list(nets.items())[:2]
+    records = []
+    for seed in seeds:
+        for name, ratio, label, complete, in_hole, subset in benchmark_patches(models, seed):
+            _, c0, s0 = normalise(complete)
+            unit = lambda p: (p - c0) / s0  # noqa: E731
+            outputs = {"input": subset, a_name: complete_patch(subset, a), b_name: complete_patch(subset, b),
+                       f"{a_name} local + {b_name} parts": swapped_passes(subset, a, b),
+                       f"{b_name} local + {a_name} parts": swapped_passes(subset, b, a)}
+            for method, out in outputs.items():
+                records.append({"seed": seed, "model": name, "ratio": ratio, "input": label, "method": method,
+                                **chamfer_by_region(unit(out), unit(complete), in_hole)})
+        print(f"seed {seed} measured", flush=True)
+    if json_path:
+        Path(json_path).write_text(json.dumps(records))
+    rng = np.random.default_rng(0)
+    methods = list(dict.fromkeys(r["method"] for r in records))
+    terms = ("cd", "precision hole", "precision given", "coverage hole", "coverage given")
+    cells = list(dict.fromkeys((r["input"], r["ratio"]) for r in records))
+    print("CD x 10^3 (all seeds' patches): per method the mean, and its terms precision hole/given, coverage hole/given")
+    for cell in cells:
+        rows = {m: [r for r in records if (r["input"], r["ratio"]) == cell and r["method"] == m] for m in methods}
+        print(f"{cell[0]} {cell[1]:.0%} ({len(rows[a_name])} patches)")
+        for m in methods:
+            print(f"  {m:34s} " + " ".join(f"{1e3 * np.mean([r[t] for r in rows[m]]):7.3f}" for t in terms)
+                  + f"  hole points {np.mean([r['points in hole'] for r in rows[m]]):6.1f}")
+        diff = np.array([x["cd"] - y["cd"] for x, y in zip(rows[a_name], rows[b_name])])
+        mean, low, high = paired_bootstrap(diff, rng)
+        print(f"  {a_name} - {b_name}: {1e3 * mean:+.3f} (95 % bootstrap {1e3 * low:+.3f} .. {1e3 * high:+.3f}), "
+              f"{a_name} lower in {int((diff < 0).sum())} of {len(diff)} patches")
+    for seed in seeds:
+        lower = 0
+        for cell in cells:
+            mean = {m: np.mean([r["cd"] for r in records if r["seed"] == seed and (r["input"], r["ratio"]) == cell
+                                and r["method"] == m]) for m in (a_name, b_name)}
+            lower += mean[a_name] < mean[b_name]
+        print(f"seed {seed}: {a_name} lower CD than {b_name} in {lower} of {len(cells)} cells")
+
+
 def one_pass(points: np.ndarray, net) -> np.ndarray:
     """The generator over all of ``points`` at once (no split into training-size parts)."""
     x, centre, scale = normalise(points)
@@ -132,12 +230,15 @@ def one_pass(points: np.ndarray, net) -> np.ndarray:
 def main() -> None:
     """Runs one of the measurements and prints its means."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("what", choices=["scales", "merge", "split", "precision", "keep", "batchnorm"])
+    parser.add_argument("what", choices=["scales", "merge", "split", "precision", "keep", "batchnorm", "regions"])
     parser.add_argument("--models", type=Path, default=Path("../shared/data/models"))
     parser.add_argument("--surfaces", type=lambda text: tuple(text.split(",")), default=HELD_OUT,
                         help=f"keep: the models to cut patches from (default {','.join(HELD_OUT)})")
     parser.add_argument("--net", nargs=2, action="append", metavar=("NAME", "MODEL.pt"),
                         help="a model to measure (repeatable; default the shipped MU-GAN and SU-GAN)")
+    parser.add_argument("--seeds", type=lambda text: [int(t) for t in text.split(",")], default=[0],
+                        help="regions: the benchmark's patch seeds (default 0, the table's patches)")
+    parser.add_argument("--json", help="regions: write the per-patch measurements here")
     args = parser.parse_args()
     torch.set_num_threads(1)
     nets = {name: load_model(path) for name, path in (args.net or [("MU-GAN", LEARN / "mugan.pt"),
@@ -150,6 +251,9 @@ def main() -> None:
         return
     if args.what == "batchnorm":
         batch_norm_statistics(args.models, nets)
+        return
+    if args.what == "regions":
+        regions(args.models, nets, args.seeds, args.json)
         return
     if args.what == "merge":   # 5 patches per model and ratio, the table's three input sizes
         for ratio, complete, holed, _ in held_out_patches(args.models, (0.03, 0.05, 0.10, 0.15), 5, rng):

@@ -58,7 +58,7 @@ pub use fill::{fill_holes, FillOptions, FillReport, HoleReport, HoleStatus, Meth
 pub use fill::afm::{advancing_front, advancing_front_planar};
 pub use intersect::self_intersections;
 pub use io::{read_mesh, write_mesh, Attributes, MeshFile};
-pub use points::{farthest_point_sampling, k_nearest};
+pub use points::{farthest_point_sampling, k_nearest, k_smallest_per_row};
 pub use refine::refine_patch;
 pub use render::{render_faces, View};
 pub use repair::{repair, RepairOptions, RepairReport};

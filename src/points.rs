@@ -1,8 +1,11 @@
-//! Point-cloud operators for learned completion: farthest-point sampling and k-nearest
-//! neighbours of large clouds (the slow geometry of `holefill_rs.learn`).
+//! Point-cloud operators for learned completion: farthest-point sampling, k-nearest
+//! neighbours of large clouds, and the k smallest entries of every row of a ranking (the
+//! generator's neighbours in feature space) - the slow parts of `holefill_rs.learn`.
 //!
 //! The neighbour search is a balanced k-d tree stored implicitly in a permutation of the
 //! points (median splits on the widest axis), queried in parallel with rayon.
+
+use std::cmp::Ordering;
 
 use rayon::prelude::*;
 
@@ -165,6 +168,42 @@ pub fn k_nearest(points: &[[f64; 3]], queries: &[[f64; 3]], k: usize) -> Result<
     Ok(queries.par_iter().map(|q| tree.nearest(q, k).into_iter().map(|(_, i)| i).collect()).collect())
 }
 
+/// For every row of `values` (row-major, `columns` per row), the columns of its `k`
+/// smallest entries, smallest first, as one flat list of `k` per row; ties by the lower
+/// column, NaN after every number (`f32::total_cmp`). The learned completion's generator
+/// picks a point's nearest neighbours in feature space from a row of their ranking this
+/// way (PyTorch's `topk` on the CPU took a third of the generator's time for 8 of 128).
+/// One pass over the row, keeping the best `k` in order.
+///
+/// ```
+/// let ranking = [3.0, 1.0, 2.0, 0.5, /* row 2 */ 1.0, 1.0, 0.0, 2.0];
+/// assert_eq!(holefill::k_smallest_per_row(&ranking, 4, 2).unwrap(), vec![3, 1, 2, 0]);
+/// ```
+pub fn k_smallest_per_row(values: &[f32], columns: usize, k: usize) -> Result<Vec<u32>> {
+    if columns == 0 || values.len() % columns != 0 {
+        return Err(Error::InvalidOption { name: "columns", reason: format!("{} values are not rows of {columns}", values.len()) });
+    }
+    if k == 0 || k > columns {
+        return Err(Error::InvalidOption { name: "k", reason: format!("need 1 <= k <= {columns} columns, got {k}") });
+    }
+    let mut chosen = Vec::with_capacity(values.len() / columns * k);
+    let mut best: Vec<(f32, u32)> = Vec::with_capacity(k + 1);
+    for row in values.chunks_exact(columns) {
+        best.clear();
+        for (j, &v) in row.iter().enumerate() {
+            if best.len() == k && v.total_cmp(&best[k - 1].0) != Ordering::Less {
+                continue;
+            }
+            // after the entries not greater than v: an equal entry of a lower column stays first
+            let at = best.partition_point(|e| e.0.total_cmp(&v) != Ordering::Greater);
+            best.insert(at, (v, j as u32));
+            best.truncate(k);
+        }
+        chosen.extend(best.iter().map(|e| e.1));
+    }
+    Ok(chosen)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +227,25 @@ mod tests {
             let expected: Vec<u32> = all[..7].iter().map(|e| e.1).collect();
             assert_eq!(row, &expected);
         }
+    }
+
+    #[test]
+    fn k_smallest_per_row_matches_a_full_sort() {
+        let columns = 37;
+        // deterministic values with repeats (ties) and a NaN
+        let mut values: Vec<f32> = (0..columns * 50).map(|i| ((i as f32 * 0.618_034).fract() * 20.0).floor() - 7.0).collect();
+        values[5] = f32::NAN;
+        for k in [1, 8, columns] {
+            let chosen = k_smallest_per_row(&values, columns, k).unwrap();
+            for (row, got) in values.chunks_exact(columns).zip(chosen.chunks_exact(k)) {
+                let mut order: Vec<u32> = (0..columns as u32).collect();
+                order.sort_by(|&a, &b| row[a as usize].total_cmp(&row[b as usize]).then(a.cmp(&b)));
+                assert_eq!(got, &order[..k]);
+            }
+        }
+        assert!(k_smallest_per_row(&values, columns, 0).is_err());
+        assert!(k_smallest_per_row(&values, columns, columns + 1).is_err());
+        assert!(k_smallest_per_row(&values[1..], columns, 3).is_err());
     }
 
     #[test]

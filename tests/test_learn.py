@@ -65,13 +65,14 @@ def test_generator_output_shapes_for_every_input_size():
 
 
 @pytest.mark.parametrize("training", [True, False])
-def test_generator_layers_compute_the_plain_edge_convolution_and_up_unit(training):
+def test_generator_layers_compute_the_plain_edge_convolution_and_up_down_units(training):
     """The generator's blocks split their first layers into a per-point and a per-edge part
-    (docs/LEARNED.md, "Inference time"); they must compute what the plain layers compute:
-    the MLP on ``[f_i, f_j - f_i]`` of the feature-space neighbours, max-pooled, and the MLP
-    on ``[f repeated r times, grid code]`` - in training mode (batch statistics) and in
-    evaluation."""
-    from holefill_rs.learn.model import _group, knn_in_feature_space
+    and keep the channels last (docs/LEARNED.md, "Inference time"); they must compute what
+    the plain layers compute on ``(B, C, n)``: the MLP on ``[f_i, f_j - f_i]`` of the
+    feature-space neighbours, max-pooled, the MLP on ``[f repeated r times, grid code]``,
+    and the MLP on a point's ``r`` copies concatenated - in training mode (batch
+    statistics) and in evaluation."""
+    from holefill_rs.learn.model import group_neighbours, knn_in_feature_space
 
     model = tiny_model(seed=3)
     generator = model.generator.train(training)
@@ -81,18 +82,32 @@ def test_generator_layers_compute_the_plain_edge_convolution_and_up_unit(trainin
                 if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
                     m.running_mean.uniform_(-0.5, 0.5)
                     m.running_var.uniform_(0.5, 2.0)
-    features = torch.randn(3, 16, 50)
+    features = torch.randn(3, 50, 16)                                      # (B, n, C)
     block = generator.blocks[0]
-    neighbours = _group(features, knn_in_feature_space(features, block.knn))
-    centre = features.unsqueeze(-1).expand_as(neighbours)
+    neighbours = group_neighbours(features, knn_in_feature_space(features, block.knn)).permute(0, 3, 1, 2)
+    centre = features.transpose(1, 2).unsqueeze(-1).expand_as(neighbours)   # (B, C, n, k)
     y = torch.cat([block.first(torch.cat([centre, neighbours - centre], 1)), centre], 1)
     for layer in block.dense:
         y = torch.cat([layer(y), y], 1)
-    assert torch.allclose(block(features), y.max(-1).values, atol=1e-5)
-    up, f = generator.up1, torch.randn(3, model.network.features, 50)
+    assert torch.allclose(block(features), y.max(-1).values.transpose(1, 2), atol=1e-5)
+    up, f = generator.up1, torch.randn(3, 50, model.network.features)
     code = up.code.repeat(1, 50).unsqueeze(0).expand(3, 2, 100)
-    plain = up.mlp(torch.cat([f.repeat_interleave(up.ratio, dim=2), code], 1))
-    assert torch.allclose(up(f), plain, atol=1e-5)
+    plain = up.mlp(torch.cat([f.transpose(1, 2).repeat_interleave(up.ratio, dim=2), code], 1))
+    assert torch.allclose(up(f), plain.transpose(1, 2), atol=1e-5)
+    down, copies = generator.down, torch.randn(3, 100, model.network.features)
+    plain = down.mlp(torch.cat([copies.transpose(1, 2)[:, :, j::down.ratio] for j in range(down.ratio)], 1))
+    assert torch.allclose(down(copies), plain.transpose(1, 2), atol=1e-5)
+
+
+def test_feature_space_neighbours_are_the_k_smallest_of_the_ranking():
+    """The core's selection (CPU) picks the same neighbours as ``torch.topk``."""
+    from holefill_rs.learn.model import knn_in_feature_space
+
+    features = torch.randn(4, 130, 24, generator=torch.Generator().manual_seed(0))
+    ranking = torch.cdist(features, features)
+    expected = ranking.topk(8, dim=-1, largest=False).indices
+    assert torch.equal(knn_in_feature_space(features, 8).sort(-1).values, expected.sort(-1).values)
+    assert knn_in_feature_space(features[:, :5], 8).shape == (4, 5, 5)   # k capped at the points
 
 
 def test_compact_blocks_split_the_points_into_near_equal_blocks():

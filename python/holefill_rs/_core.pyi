@@ -209,3 +209,7 @@ def farthest_point_sampling(points: npt.NDArray[np.float64], count: int, start: 
 def k_nearest(points: npt.NDArray[np.float64], queries: npt.NDArray[np.float64], k: int) -> npt.NDArray[np.int64]:
     """For every row of ``queries`` ``(q, 3)``, the indices of its ``k`` nearest ``points``
     ``(n, 3)``, nearest first (k-d tree, parallel): ``int64 (q, k)``."""
+
+def k_smallest_per_row(values: npt.NDArray[np.float32], k: int) -> npt.NDArray[np.int64]:
+    """For every row of ``values`` ``float32 (rows, columns)``, the columns of its ``k``
+    smallest entries, smallest first (ties by the lower column, NaN last): ``int64 (rows, k)``."""

@@ -43,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::render_faces, m)?)?;
     m.add_function(wrap_pyfunction!(points::farthest_point_sampling, m)?)?;
     m.add_function(wrap_pyfunction!(points::k_nearest, m)?)?;
+    m.add_function(wrap_pyfunction!(points::k_smallest_per_row, m)?)?;
     m.add_function(wrap_pyfunction!(guard::_panic_for_test, m)?)?;
     // last: every function above, and any added before this line, raises MeshError on a panic
     guard::guard_functions(m)

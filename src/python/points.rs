@@ -1,7 +1,7 @@
-//! The exports of point clouds (for the learned completion): farthest-point sampling and
-//! k nearest neighbours.
+//! The exports of point clouds (for the learned completion): farthest-point sampling,
+//! k nearest neighbours, and the k smallest entries of the rows of a ranking.
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use super::convert::{index_array, points_3d};
@@ -33,4 +33,22 @@ pub(super) fn k_nearest<'py>(
     let qs = points_3d(py, "queries", &queries)?;
     let rows = run(py, move || crate::points::k_nearest(&pts, &qs, k))?;
     index_array(py, rows.into_iter().flatten().map(|i| i as i64).collect(), k)
+}
+
+/// The columns of the `k` smallest entries of every row of `values` float32 `(rows, columns)`
+/// (`crate::points::k_smallest_per_row`): int64 `(rows, k)`, smallest first.
+#[pyfunction]
+pub(super) fn k_smallest_per_row<'py>(
+    py: Python<'py>,
+    values: PyReadonlyArray2<'py, f32>,
+    k: usize,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    let columns = values.shape()[1];
+    let array = values.as_array();
+    let flat: Vec<f32> = match array.as_slice() {
+        Some(slice) => slice.to_vec(),
+        None => array.iter().copied().collect(),
+    };
+    let chosen = run(py, move || crate::points::k_smallest_per_row(&flat, columns, k))?;
+    index_array(py, chosen.into_iter().map(|i| i as i64).collect(), k)
 }

@@ -8,7 +8,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import List, Optional
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 import torch
@@ -35,11 +35,25 @@ def default_model() -> Model:
     return load_model(SHIPPED_MODEL)
 
 
-def _evaluating(model: Model) -> None:
-    """Puts the generator into evaluation mode (batch norms by their running statistics)
-    where it is not (a model fresh from training); a no-op, without walking the modules, otherwise."""
-    if model.generator.training:
+#: a batch of generator inputs ``(m, size, 3)`` and what turns its outputs ``(m, r size, 3)`` into points
+Pass = Tuple[np.ndarray, Callable[[np.ndarray], np.ndarray]]
+
+
+def _generate(model: Model, passes: List[Pass]) -> List[np.ndarray]:
+    """Runs the passes' inputs through the generator in evaluation mode (batch norms by
+    their running statistics, so every input is upsampled on its own) - the inputs of one
+    size in one batch - and returns each pass's points."""
+    if model.generator.training:   # a model fresh from training; without walking the modules otherwise
         model.generator.eval()
+    outputs: List[Optional[np.ndarray]] = [None] * len(passes)
+    for size in {inputs.shape[1] for inputs, _ in passes}:
+        same = [j for j, (inputs, _) in enumerate(passes) if inputs.shape[1] == size]
+        batch = np.concatenate([passes[j][0] for j in same]).astype(np.float32)
+        with torch.inference_mode():
+            out = model.generator(torch.from_numpy(batch)).numpy()
+        for j, part in zip(same, np.split(out, np.cumsum([len(passes[j][0]) for j in same])[:-1])):
+            outputs[j] = passes[j][1](part)
+    return outputs
 
 
 def check_points(points, what: str = "points") -> np.ndarray:
@@ -74,7 +88,6 @@ def _spacing(points: np.ndarray) -> float:
     return float(np.median(np.linalg.norm(points[_core.k_nearest(points, points, 2)[:, 1]] - points, axis=1)))
 
 
-@torch.no_grad()
 def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
     """The whole patch completed ``(r n, 3)`` (r = 2): ``points`` ``(n, 3)`` normalised to the
     unit sphere (the result moved back) and, where larger than the model's training input,
@@ -82,8 +95,12 @@ def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> n
     the same patch, as in training - whose completions are united. This fills the hole (the
     model sees it within its patch as in training), but a part's new points are only as
     precise as the part's sparse spacing. ``seed`` fixes the split."""
-    pts = check_points(points)
     model = model or default_model()
+    return _generate(model, [_parts_pass(check_points(points), model, seed)])[0]
+
+
+def _parts_pass(pts: np.ndarray, model: Model, seed: int) -> Pass:
+    """The generator pass of :func:`complete_in_parts`."""
     normalised, centre, scale = normalise(pts)
     n = len(pts)
     parts = max(1, math.ceil(n / model.input_points))
@@ -91,15 +108,14 @@ def complete_in_parts(points, model: Optional[Model] = None, seed: int = 0) -> n
     order = np.random.default_rng(seed).permutation(n)
     # pad the last parts by repeating their own points; the outputs of padding are dropped
     padded = np.concatenate([order, order[: parts * size - n]]).reshape(size, parts).T
-    batch = torch.from_numpy(normalised[padded].astype(np.float32))
-    _evaluating(model)
-    out = model.generator(batch).numpy().astype(np.float64)            # (parts, r size, 3)
     r = model.network.ratio
     keep = np.zeros((size, parts), dtype=bool).reshape(-1)
     keep[:n] = True
     keep = keep.reshape(size, parts).T                                  # which slots are real inputs
-    dense = out.reshape(parts, size, r, 3)[keep].reshape(-1, 3)
-    return dense * scale + centre
+
+    def points_of(out: np.ndarray) -> np.ndarray:                       # out (parts, r size, 3)
+        return out.astype(np.float64).reshape(parts, size, r, 3)[keep].reshape(-1, 3) * scale + centre
+    return normalised[padded], points_of
 
 
 def compact_blocks(points: np.ndarray, count: int) -> List[np.ndarray]:
@@ -121,7 +137,6 @@ def compact_blocks(points: np.ndarray, count: int) -> List[np.ndarray]:
     return blocks
 
 
-@torch.no_grad()
 def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
     """``points`` ``(n, 3)`` upsampled ``(r n, 3)`` neighbourhood by neighbourhood, at the
     point density the model was trained on (as PU-Net/PU-GAN apply a patch-trained network
@@ -132,8 +147,12 @@ def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
     point takes its ``r`` new points from its block's neighbourhood. Precise where the
     input is dense; a hole wider than a neighbourhood stays open (the parts of
     :func:`complete_in_parts` fill it)."""
-    pts = check_points(points)
     model = model or default_model()
+    return _generate(model, [_local_pass(check_points(points), model)])[0]
+
+
+def _local_pass(pts: np.ndarray, model: Model) -> Pass:
+    """The generator pass of :func:`upsample_locally`."""
     n, size = len(pts), min(model.input_points, len(pts))
     blocks = compact_blocks(pts, math.ceil(NEIGHBOURHOOD_COVER * n / size))
     centroids = np.array([pts[b].mean(0) for b in blocks])
@@ -150,14 +169,15 @@ def upsample_locally(points, model: Optional[Model] = None) -> np.ndarray:
     scales = np.linalg.norm(local - centres, axis=2).max(1)[:, None, None]
     if not (scales > 0).all():
         raise MeshError("the points are all at one position")
-    _evaluating(model)
-    out = model.generator(torch.from_numpy(((local - centres) / scales).astype(np.float32))).numpy()
     r = model.network.ratio
-    out = out.astype(np.float64).reshape(len(groups), size, r, 3) * scales[..., None] + centres[..., None, :]
-    dense = np.empty((n, r, 3))
-    for j, block in enumerate(blocks):
-        dense[block] = out[j, : len(block)]
-    return dense.reshape(-1, 3)
+
+    def points_of(out: np.ndarray) -> np.ndarray:                       # out (blocks, r size, 3)
+        out = out.astype(np.float64).reshape(len(groups), size, r, 3) * scales[..., None] + centres[..., None, :]
+        dense = np.empty((n, r, 3))
+        for j, block in enumerate(blocks):
+            dense[block] = out[j, : len(block)]
+        return dense.reshape(-1, 3)
+    return (local - centres) / scales, points_of
 
 
 def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.ndarray:
@@ -168,13 +188,13 @@ def complete_patch(points, model: Optional[Model] = None, seed: int = 0) -> np.n
     every one of its points, i.e. in the hole. Any input size works; an input no larger
     than the model's training input gives exactly ``r n`` points (both are one pass then),
     a larger one ``r n`` and the hole's points. ``seed`` fixes the random split of
-    :func:`complete_in_parts`."""
+    :func:`complete_in_parts`. Both go through the generator in one batch where their
+    inputs are of one size (as for N/2, N/4 and N/8 of a 2048-point patch)."""
     pts = check_points(points)
     model = model or default_model()
-    dense = upsample_locally(pts, model)
     if len(pts) <= model.input_points:
-        return dense
-    whole = complete_in_parts(pts, model, seed)
+        return upsample_locally(pts, model)
+    dense, whole = _generate(model, [_local_pass(pts, model), _parts_pass(pts, model, seed)])
     far = np.linalg.norm(dense[_core.k_nearest(dense, whole, 1)[:, 0]] - whole, axis=1) > HOLE_SPACING * _spacing(dense)
     return np.concatenate([dense, whole[far]])
 

@@ -8,7 +8,10 @@ fully connected (per-point) layers. One generator serves all three input scales.
 discriminator (after PCN, Yuan et al. 2018) pools global features, fuses them with the
 per-point features through self-attention and returns a confidence in [0, 1].
 
-Tensors are ``(batch, channels, points)``; point sets enter as ``(batch, points, 3)``.
+The generator keeps its features channels last, ``(batch, points, channels)`` (an edge
+feature ``(batch, points, k, channels)``), so that every 1x1 convolution of its MLPs is one
+matrix product without a copy (:func:`apply_channels_last`); the discriminator works on
+``(batch, channels, points)``. Point sets enter as ``(batch, points, 3)``.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 from torch.nn import functional as F
+
+from .. import _core
 
 
 @dataclass(frozen=True)
@@ -49,21 +54,53 @@ def _mlp(widths, batch_norm: bool = True, last_activation: bool = True) -> nn.Se
     return nn.Sequential(*layers)
 
 
+def _batch_norm_channels_last(norm: nn.Module, x: torch.Tensor) -> torch.Tensor:
+    """The batch norm ``norm`` (1-D or 2-D) on ``x`` ``(..., C)`` with the channels last:
+    every other position is one sample of the channel, as the norm counts them in
+    ``(B, C, ...)``; the module itself runs (training statistics, momentum, running statistics)."""
+    flat = x.reshape(-1, x.shape[-1])
+    if isinstance(norm, nn.BatchNorm2d):
+        flat = flat[:, :, None, None]
+    return norm(flat).reshape(x.shape)
+
+
+def apply_channels_last(layers, x: torch.Tensor) -> torch.Tensor:
+    """``layers`` (1x1 convolutions, batch norms, ReLUs and sequences of them, as
+    :func:`_mlp` makes them) applied to ``x`` ``(..., C)`` with the channels last: the
+    function the modules compute on ``(B, C, ...)``, each convolution one ``F.linear``."""
+    for layer in layers:
+        if isinstance(layer, nn.Sequential):
+            x = apply_channels_last(layer, x)
+        elif isinstance(layer, (nn.Conv1d, nn.Conv2d)):
+            x = F.linear(x, layer.weight.flatten(1), layer.bias)
+        elif isinstance(layer, nn.modules.batchnorm._BatchNorm):
+            x = _batch_norm_channels_last(layer, x)
+        else:
+            x = layer(x)
+    return x
+
+
 def knn_in_feature_space(features: torch.Tensor, k: int) -> torch.Tensor:
-    """Indices ``(B, n, k)`` of the ``k`` nearest points of every point by feature distance
-    (the point itself included), ranked by ``|f_j|^2 - 2 f_i . f_j`` (the squared distance
-    less ``|f_i|^2``, which is the same along a row) - one batched product, no square root."""
-    f = features.transpose(1, 2)                         # (B, n, C)
-    ranking = torch.baddbmm(f.square().sum(-1).unsqueeze(1), f, features, alpha=-2)   # (B, n, n)
-    return ranking.topk(min(k, f.shape[1]), dim=-1, largest=False).indices
+    """Indices ``(B, n, k)`` of the ``k`` nearest points of every point by the distance of
+    its features ``(B, n, C)`` (the point itself included), ranked by ``|f_j|^2 - 2 f_i . f_j``
+    (the squared distance less ``|f_i|^2``, which is the same along a row) - one batched
+    product, no square root. On the CPU the ``k`` smallest of each row are picked by the
+    core (``_core.k_smallest_per_row``, a few times faster than ``torch.topk`` there),
+    elsewhere by ``topk``: the same set up to ties at the k-th (the blocks max-pool over
+    it, so its order does not matter)."""
+    b, n, _ = features.shape
+    k = min(k, n)
+    ranking = torch.baddbmm(features.square().sum(-1).unsqueeze(1), features, features.transpose(1, 2), alpha=-2)
+    if ranking.device.type != "cpu":
+        return ranking.topk(k, dim=-1, largest=False).indices
+    return torch.from_numpy(_core.k_smallest_per_row(ranking.detach().reshape(b * n, n).numpy(), k)).reshape(b, n, k)
 
 
-def _group(features: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
-    """``features`` (B, C, n) gathered at ``index`` (B, n, k) -> (B, C, n, k)."""
-    b, c, n = features.shape
-    k = index.shape[-1]
-    flat = index.reshape(b, 1, n * k).expand(b, c, n * k)
-    return features.gather(2, flat).reshape(b, c, n, k)
+def group_neighbours(features: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """``features`` ``(B, n, C)`` gathered at ``index`` ``(B, n, k)`` -> ``(B, n, k, C)``."""
+    b, n, c = features.shape
+    rows = index + torch.arange(b, device=index.device).reshape(b, 1, 1) * n
+    return features.reshape(b * n, c)[rows.reshape(-1)].reshape(*index.shape, c)
 
 
 class DenseEdgeBlock(nn.Module):
@@ -90,23 +127,23 @@ class DenseEdgeBlock(nn.Module):
         self.out_channels = in_channels + growth * layers
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """The module applied to a batch of point features ``(batch, channels, points)``."""
-        c = features.shape[1]
+        """The module applied to a batch of point features ``(batch, points, channels)``."""
+        c = features.shape[-1]
         index = knn_in_feature_space(features, self.knn)
         conv = self.first[0]
         w = conv.weight[:, :, 0, 0]                                      # (growth, 2 C): [W_i | W_j]
-        own = F.conv1d(features, (w[:, :c] - w[:, c:]).unsqueeze(-1), conv.bias)
-        grouped = _group(F.conv1d(features, w[:, c:].unsqueeze(-1)), index)      # (B, growth, n, k)
-        edges = [self.first[1:](grouped + own.unsqueeze(-1))]            # per-edge outputs, newest first
-        # a dense layer's input is [its predecessors' outputs, f_i]: one convolution per part, f_i's per point
+        own = F.linear(features, w[:, :c] - w[:, c:], conv.bias)
+        grouped = group_neighbours(F.linear(features, w[:, c:]), index)  # (B, n, k, growth)
+        edges = [apply_channels_last(list(self.first)[1:], grouped + own.unsqueeze(2))]   # per-edge, newest first
+        # a dense layer's input is [its predecessors' outputs, f_i]: one product per part, f_i's per point
         for layer in self.dense:
             conv = layer[0]
             w = conv.weight[:, :, 0, 0]
-            out = F.conv1d(features, w[:, -c:].unsqueeze(-1), conv.bias).unsqueeze(-1)
+            out = F.linear(features, w[:, -c:], conv.bias).unsqueeze(2)
             for j, edge in enumerate(edges):
-                out = out + F.conv2d(edge, w[:, j * self.growth:(j + 1) * self.growth, None, None])
-            edges.insert(0, layer[1:](out))
-        return torch.cat([edge.max(-1).values for edge in edges] + [features], 1)
+                out = out + F.linear(edge, w[:, j * self.growth:(j + 1) * self.growth])
+            edges.insert(0, apply_channels_last(list(layer)[1:], out))
+        return torch.cat([edge.amax(2) for edge in edges] + [features], -1)
 
 
 class UpUnit(nn.Module):
@@ -122,15 +159,16 @@ class UpUnit(nn.Module):
         self.mlp = _mlp([channels + 2, channels, channels])
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """The module applied to a batch of point features ``(batch, channels, points)``."""
-        b, c, n = features.shape
+        """The module applied to a batch of point features ``(batch, points, channels)``; the
+        ``r`` copies of a point follow each other."""
+        b, n, c = features.shape
         conv = self.mlp[0]
         w = conv.weight[:, :, 0]
         # the first layer on [f repeated r times, code]: W_f f once per point plus W_code code once per copy
-        per_point = F.conv1d(features, w[:, :c].unsqueeze(-1))              # (B, C', n)
-        per_copy = w[:, c:] @ self.code + conv.bias.unsqueeze(-1)           # (C', r)
-        first = (per_point.unsqueeze(-1) + per_copy.unsqueeze(1)).reshape(b, -1, n * self.ratio)
-        return self.mlp[1:](first)
+        per_point = F.linear(features, w[:, :c])                            # (B, n, C')
+        per_copy = (w[:, c:] @ self.code + conv.bias.unsqueeze(-1)).T       # (r, C')
+        first = (per_point.unsqueeze(2) + per_copy).reshape(b, n * self.ratio, -1)
+        return apply_channels_last(list(self.mlp)[1:], first)
 
 
 class DownUnit(nn.Module):
@@ -142,11 +180,11 @@ class DownUnit(nn.Module):
         self.mlp = _mlp([channels * ratio, channels, channels])
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """The module applied to a batch of point features ``(batch, channels, points)``."""
-        b, c, rn = features.shape
-        n = rn // self.ratio
-        grouped = features.reshape(b, c, n, self.ratio).permute(0, 3, 1, 2).reshape(b, self.ratio * c, n)
-        return self.mlp(grouped)
+        """The module applied to a batch of point features ``(batch, points, channels)``,
+        the ``r`` copies of a point one after the other; a point's input is its copies'
+        features one after the other."""
+        b, rn, c = features.shape
+        return apply_channels_last(self.mlp, features.reshape(b, rn // self.ratio, self.ratio * c))
 
 
 class SelfAttention(nn.Module):
@@ -192,26 +230,24 @@ class Generator(nn.Module):
         self.reconstruct = nn.Sequential(_mlp([c, 32]), nn.Conv1d(32, 3, 1))
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
-        """The module applied to a batch of point features ``(batch, channels, points)``."""
-        x = points.transpose(1, 2)                                          # (B, 3, n)
-        f = self.lift(x)
+        """The module applied to a batch of point sets ``(batch, points, 3)``."""
+        f = apply_channels_last(self.lift, points)                          # (B, n, growth)
         levels = [f]
         for block in self.blocks:
             f = block(f)
             levels.append(f)
-        local = torch.cat(levels, 1)
+        local = torch.cat(levels, -1)
         # reduce [local, the patch's global feature]: the global feature's share once per patch
-        conv, k = self.reduce[0], local.shape[1]
+        conv, k = self.reduce[0], local.shape[-1]
         w = conv.weight[:, :, 0]
-        f = F.conv1d(local, w[:, :k].unsqueeze(-1), conv.bias) + w[:, k:] @ local.max(-1, keepdim=True).values
-        f = self.reduce[1:](f)
+        f = F.linear(local, w[:, :k], conv.bias) + F.linear(local.amax(1, keepdim=True), w[:, k:])
+        f = apply_channels_last(list(self.reduce)[1:], f)
         # up-down-up: expand, project back, expand the residual, add
         up = self.up1(f)
         residual = self.up2(self.down(up) - f)
         expanded = up + residual
-        offsets = self.reconstruct(expanded)                                # (B, 3, r n)
-        base = x.repeat_interleave(self.config.ratio, dim=2)
-        return (base + offsets).transpose(1, 2)
+        offsets = apply_channels_last(self.reconstruct, expanded)          # (B, r n, 3)
+        return points.repeat_interleave(self.config.ratio, dim=1) + offsets
 
 
 class Discriminator(nn.Module):
