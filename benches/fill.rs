@@ -1,7 +1,7 @@
 //! Fill benchmarks: a 5,000-edge loop by cdt and auto (the fill alone: the refined and
 //! faired patch of such a loop has about 10^6 triangles, which `make bench`'s scaling
 //! series measures), the 500-edge hole of a 300k-face wavy torus (the largest hole of the
-//! scale benchmark; on one thread and on two), the 796-edge outline of a wavy sheet (a pillow behind it, refined and
+//! scale benchmark), the 796-edge outline of a wavy sheet (a pillow behind it, refined and
 //! faired), a 464-edge opening full of other parts (given up), and every hole of the bunny
 //! with the defaults (alone, and after the non-destructive cleaning, which `clean_first`
 //! does).
@@ -190,15 +190,6 @@ fn bench_fill(c: &mut Criterion) {
     };
     c.bench_function("fill the 500-edge hole of a 300k-face wavy torus (auto, one thread)", |b| {
         b.iter(|| fill_holes(&torus, &one_thread).expect("fills"))
-    });
-    // one hole on two threads: the second works only where the hole's own work is split
-    // (the auto choice's two solves per zone width)
-    let two_threads = FillOptions {
-        threads: Some(2),
-        ..FillOptions::default()
-    };
-    c.bench_function("fill the 500-edge hole of a 300k-face wavy torus (auto, two threads)", |b| {
-        b.iter(|| fill_holes(&torus, &two_threads).expect("fills"))
     });
     let sheet = wavy_sheet(199);
     c.bench_function("fill the 796-edge outline of a wavy sheet (auto)", |b| {

@@ -80,44 +80,6 @@ fn patch_radius(mesh: &HalfEdgeMesh, patch: &Patch) -> f64 {
     (area / std::f64::consts::PI).sqrt()
 }
 
-/// What one energy's cross-validation at one zone width found.
-enum Prediction {
-    /// The patch has no new vertex: nothing to choose.
-    NothingFree,
-    /// The zone holds no mesh vertex: this width has no say.
-    NoZone,
-    /// The area-weighted squared distance of the predicted loop and zone to the mesh's.
-    Error(f64),
-}
-
-/// The cross-validation of the energy of `order` (with `rings` rings of fixed mesh faces)
-/// at one zone width: the widened hole (`patch`, the loop and `zone`) faired from the
-/// rings beyond it, and its distance to the loop and the zone as they are.
-fn predict(
-    mesh: &HalfEdgeMesh,
-    hole: &Hole,
-    patch: &Patch,
-    zone: &[u32],
-    (order, rings): (usize, usize),
-) -> Result<Prediction, Declined> {
-    let region = Region::new(mesh, hole, patch, rings, zone)?;
-    if region.n_free == 0 {
-        return Ok(Prediction::NothingFree);
-    }
-    if region.n_zone == 0 {
-        return Ok(Prediction::NoZone);
-    }
-    let predicted = polyharmonic(&region, order, true, &[])?.swap_remove(0);
-    let mass = vertex_areas(&region);
-    let (nb, n) = (region.n_loop, region.n_free);
-    Ok(Prediction::Error(
-        (0..nb)
-            .chain(nb + n..nb + n + region.n_zone)
-            .map(|v| mass[v] * (predicted[v] - region.points[v]).length_squared())
-            .sum(),
-    ))
-}
-
 /// The fairing that [`Fairing::Auto`] uses for `patch` (a patch of `hole` in `mesh`):
 /// [`Fairing::Triharmonic`] where it predicts the mesh around the hole better than the
 /// thin plate at every zone width of `CHOICE_ZONE_SHARES`, else [`Fairing::Biharmonic`].
@@ -131,35 +93,37 @@ fn predict(
 /// continues the noise, overshoots, and predicts the zone worse than the thin plate. A
 /// patch without new vertices, or a hole without mesh around it to predict, gets the
 /// triharmonic one (a zone width with no mesh vertex in it has no say); a solve that fails
-/// is [`Declined`]. The zone of each width is found once for both energies, a wide hole is
-/// bridged by a coarser patch than `patch` (edges of the radius over `CHOICE_RADIUS_EDGES`),
-/// and the two energies' solves of a width run beside each other (rayon's join: on a thread
-/// of the pool that is free, else one after the other; the same numbers either way).
+/// is [`Declined`]. The zone of each width is found once for both energies, and a wide
+/// hole is bridged by a coarser patch than `patch` (edges of the radius over `CHOICE_RADIUS_EDGES`).
 pub fn choose_fairing(mesh: &HalfEdgeMesh, hole: &Hole, patch: &Patch) -> Result<Fairing, Declined> {
     let radius = patch_radius(mesh, patch);
     let patch = coarse_patch(mesh, hole, patch, radius);
-    for share in CHOICE_ZONE_SHARES {
-        // a patch without new vertices gets no zone: the region only checks it
+    'widths: for share in CHOICE_ZONE_SHARES {
+        // a patch without new vertices gets no zone: the region below only checks it
         let zone = if patch.interior.is_empty() {
             Vec::new()
         } else {
             zone_around(mesh, hole, share * radius)?
         };
-        let (triharmonic, biharmonic) = rayon::join(
-            || predict(mesh, hole, &patch, &zone, (3, 2)),
-            || predict(mesh, hole, &patch, &zone, (2, 1)),
-        );
-        // as one after the other: the triharmonic prediction decides first whether the
-        // thin plate's (its failure included) counts
-        let tri = match triharmonic? {
-            Prediction::NothingFree => return Ok(Fairing::Triharmonic),
-            Prediction::NoZone => continue,
-            Prediction::Error(e) => e,
-        };
-        if let Prediction::Error(bi) = biharmonic? {
-            if bi < tri {
-                return Ok(Fairing::Biharmonic);
+        let mut errors = [0.0; 2];
+        for (error, (order, rings)) in errors.iter_mut().zip([(3, 2), (2, 1)]) {
+            let region = Region::new(mesh, hole, &patch, rings, &zone)?;
+            if region.n_free == 0 {
+                return Ok(Fairing::Triharmonic);
             }
+            if region.n_zone == 0 {
+                continue 'widths;
+            }
+            let predicted = polyharmonic(&region, order, true, &[])?.swap_remove(0);
+            let mass = vertex_areas(&region);
+            let (nb, n) = (region.n_loop, region.n_free);
+            *error = (0..nb)
+                .chain(nb + n..nb + n + region.n_zone)
+                .map(|v| mass[v] * (predicted[v] - region.points[v]).length_squared())
+                .sum();
+        }
+        if errors[1] < errors[0] {
+            return Ok(Fairing::Biharmonic);
         }
     }
     Ok(Fairing::Triharmonic)
